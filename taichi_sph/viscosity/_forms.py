@@ -28,3 +28,53 @@ def signal_form(s: ti.template(), i, j, w, alpha, beta):
     if w < 0.0:
         pi_ab = -alpha * v_sig * w / (s.rho[i] + s.rho[j])     # 2 rho_ab = rho_a + rho_b
     return pi_ab, v_sig
+
+
+class Reconstruction:
+    """Slope-limited reconstruction of the pair velocity jump, shared by the
+    models that apply their viscosity to it (`rosswog15`, `recon_cd`).
+
+    Rosswog (2020, MNRAS 498, 4230, eqs. 17, 21-23); Frontiere, Raskin & Owen
+    (2017, JCP 332, 160, eq. 51).  With (grad v)_a the linearly exact gradient
+    and x_ab = x_a - x_b,
+        A_ab = x_ab.(grad v)_a.x_ab / x_ab.(grad v)_b.x_ab,
+        van_leer: Phi = max(0, min(1, 4A/(1+A)^2)),   minmod: Phi = max(0, min(A, 1/A)),
+    times exp(-[(eta_ab - eta_crit)/eta_fold]^2) for eta_ab = min(r/h_a, r/h_b) <
+    eta_crit = 1/eta (eq. 23), and the reconstructed jump is
+        v^R_ab = v_ab - 1/2 Phi_ab [(grad v)_a + (grad v)_b] . x_ab.
+    The host class needs the options `opt_limiter`, `opt_eta_damping`, the 0-d
+    tunable `eta_fold` and calls `allocate_reconstruction()`.
+    """
+
+    def allocate_reconstruction(self) -> None:
+        # eta_crit = mean spacing / h = 1 / eta: a property of the set-up, not a tunable
+        self.eta_crit = self.s.scalar(value=1.0 / self.physics.eta_value)
+
+    @ti.func
+    def _phi(self, i, j, dx, r):
+        """Slope limiter Phi_ab of the pair i, j (MAGMA2 eqs. 21-23)."""
+        ga = self.s.grad_v[i]
+        gb = self.s.grad_v[j]
+        num = dx.dot(ga @ dx)          # x_ab . (grad v)_a . x_ab   (eq. 22)
+        den = dx.dot(gb @ dx)
+        phi = 0.0
+        # opposite or vanishing slopes: A <= 0, no reconstruction (raw jump)
+        if num * den > 0.0:
+            a_ab = num / den
+            if ti.static(self.opt_limiter == "van_leer"):
+                phi = ti.min(1.0, 4.0 * a_ab / ((1.0 + a_ab) * (1.0 + a_ab)))   # eq. 21
+            else:
+                phi = ti.min(a_ab, 1.0 / a_ab)
+        if ti.static(self.opt_eta_damping):
+            eta_ab = r / ti.max(self.s.h[i], self.s.h[j])   # min(r/h_a, r/h_b)
+            d_eta = eta_ab - self.eta_crit[None]
+            if d_eta < 0.0:                                  # eqs. 21, 23
+                q = d_eta / self.eta_fold[None]
+                phi *= ti.exp(-q * q)
+        return phi
+
+    @ti.func
+    def reconstructed_jump(self, i, j, dx, r, dv):
+        """(v^R_a - v^R_b at the pair midpoint (MAGMA2 eq. 17, linear part), Phi_ab)."""
+        phi = self._phi(i, j, dx, r)
+        return dv - 0.5 * phi * (self.s.grad_v[i] @ dx + self.s.grad_v[j] @ dx), phi

@@ -11,7 +11,8 @@ limited by the ratio of the slopes along the pair axis (eqs. 21-22)
 (minmod written symmetric in A <-> 1/A so that Pi_ab = Pi_ba), times
 exp(-[(eta_ab - eta_crit)/eta_fold]^2) for eta_ab = min(r/h_a, r/h_b) < eta_crit
 (eqs. 21, 23; eta_fold = 0.2, CRKSPH eq. 51) with eta_crit = mean spacing / h = 1/eta.
-The jump v^R_ab = v_a^R - v_b^R then enters (compile-time `form`):
+(`_forms.Reconstruction` computes Phi_ab and the jump.)  The jump
+v^R_ab = v_a^R - v_b^R then enters (compile-time `form`):
   "mg83"   Monaghan & Gingold 1983 eq. 4.1: mu_ab = h_ab v^R_ab.x_ab / (r^2 + eps h_ab^2),
            Pi_ab = (-alpha c_ab mu_ab + beta mu_ab^2) / rho_ab (Phi = 0 gives mg83 exactly);
   "magma2" per-particle viscous pressures (MAGMA2 eq. 15): mu_a with h_a,
@@ -25,11 +26,11 @@ import taichi as ti
 
 from ..config import Param
 from . import ViscosityModel
-from ._forms import mu_form
+from ._forms import Reconstruction, mu_form
 
 
 @ti.data_oriented
-class Rosswog2015(ViscosityModel):
+class Rosswog2015(Reconstruction, ViscosityModel):
     name = "rosswog15"
     summary = "Rosswog 2015 / MAGMA2: AV on slope-limited reconstructed velocities"
     reference = ("Rosswog 2015, MNRAS 448, 3628, sec. 2.3; Rosswog 2020, MNRAS 498, 4230, "
@@ -48,37 +49,11 @@ class Rosswog2015(ViscosityModel):
     needs = frozenset({"grad_v"})
 
     def allocate(self) -> None:
-        # eta_crit = mean spacing / h = 1 / eta: a property of the set-up, not a tunable
-        self.eta_crit = self.s.scalar(value=1.0 / self.physics.eta_value)
-
-    @ti.func
-    def _phi(self, i, j, dx, r):
-        """Slope limiter Phi_ab (MAGMA2 eqs. 21-23) of the pair i, j."""
-        ga = self.s.grad_v[i]
-        gb = self.s.grad_v[j]
-        num = dx.dot(ga @ dx)          # x_ab . (grad v)_a . x_ab   (eq. 22)
-        den = dx.dot(gb @ dx)
-        phi = 0.0
-        # opposite or vanishing slopes: A <= 0, no reconstruction (raw jump)
-        if num * den > 0.0:
-            a_ab = num / den
-            if ti.static(self.opt_limiter == "van_leer"):
-                phi = ti.min(1.0, 4.0 * a_ab / ((1.0 + a_ab) * (1.0 + a_ab)))   # eq. 21
-            else:
-                phi = ti.min(a_ab, 1.0 / a_ab)
-        if ti.static(self.opt_eta_damping):
-            eta_ab = r / ti.max(self.s.h[i], self.s.h[j])   # min(r/h_a, r/h_b)
-            d_eta = eta_ab - self.eta_crit[None]
-            if d_eta < 0.0:                                  # eqs. 21, 23
-                q = d_eta / self.eta_fold[None]
-                phi *= ti.exp(-q * q)
-        return phi
+        self.allocate_reconstruction()
 
     @ti.func
     def pair(self, i, j, dx, r, dv):
-        phi = self._phi(i, j, dx, r)
-        # reconstructed jump v_a^R - v_b^R (eq. 17, linear part)
-        dv_r = dv - 0.5 * phi * (self.s.grad_v[i] @ dx + self.s.grad_v[j] @ dx)
+        dv_r, _phi = self.reconstructed_jump(i, j, dx, r, dv)      # eq. 17, linear part
         vx = dv_r.dot(dx)
         pi_ab = 0.0
         vsig = 0.0
