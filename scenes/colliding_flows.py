@@ -70,6 +70,7 @@ from taichi_sph.scene import Scene, scene
 RHO_A = 1.0
 V0 = 1.0
 R_CLOUD = 0.25
+SLAB_ETA_SCALE_2D = 4.0 / 3.0     # eta of 2D slabs over the kernel's default
 GEOMETRIES = ("slab", "clouds")
 DEFAULT_N = {("slab", 1): 400, ("slab", 2): 100, ("slab", 3): 50,
              ("clouds", 2): 150, ("clouds", 3): 48}
@@ -165,8 +166,14 @@ def colliding_flows(n: int = 0, dim: int = 1, viscosity: str = "mg83", t_end: fl
         sol = solve_riemann(RiemannState(RHO_A, V0, p_a), RiemannState(rho_b, -V0, p_b), gamma)
         c_max = max(np.sqrt(gamma * p_a / RHO_A), np.sqrt(gamma * p_b / rho_b))
     s_left, s_right = _edges(sol)
+    # a 2D slab is compressed ~4x along x only: the default ~18 neighbours of
+    # eta = 1.2 sample that anisotropic layer poorly (rho 14 % low at n = 100);
+    # 4/3 of the kernel's eta (1.6, ~32 neighbours, for the cubic spline) brings
+    # it within 4 % (`--set eta=` overrides)
+    eta = spec.eta * (SLAB_ETA_SCALE_2D if (geometry == "slab" and dim == 2) else 1.0)
     physics = Physics(dim=dim, periodic=(geometry == "clouds",) + (True,) * (dim - 1),
                       gamma=gamma, kernel=kernel, viscosity=viscosity,
+                      eta=eta if eta != spec.eta else 0.0,
                       eos="isothermal" if isothermal else "ideal", cs_iso=cs)
 
     if geometry == "slab":
@@ -220,7 +227,7 @@ def colliding_flows(n: int = 0, dim: int = 1, viscosity: str = "mg83", t_end: fl
     v[in_b_stream, 0] = -V0
     p = np.where(in_a, p_a, np.where(in_b_stream, p_b, p_a))
     u = p / ((gamma - 1.0) * rho)
-    particles = Particles(x=x, v=v, m=m, u=u, h=smoothing_length(m, rho, spec.eta, dim),
+    particles = Particles(x=x, v=v, m=m, u=u, h=smoothing_length(m, rho, eta, dim),
                           rho=rho, ids=np.arange(npart))
     x_start = x[:, 0].copy()
     half_region = 1.5 * max(sol.u_star - s_left, s_right - sol.u_star) * t_end

@@ -13,10 +13,11 @@ change of the profile is numerical: in SPH mostly the artificial viscosity
 acting on the shear (its "spurious shear dissipation"), plus the E0 noise of
 the pressure gradient (Read, Hayfield & Agertz 2010, MNRAS 405, 1513).
 
-Set-up: equal masses on a hexagonal lattice (`taichi_sph.glass.hexagonal_lattice`,
+Set-up: equal masses on a hexagonal lattice (`taichi_sph.ics.hexagonal_lattice`,
 or `lattice=glass`), n sites per unit length along x; u = P / ((gamma-1) rho).
 
-Exact: the initial profile at all times ("v" is v_x = -v_phi sin(phi)).
+Exact: the initial profile at all times ("v" is the vector v_phi phi_hat, so L1_v is
+the mean |v - v_exact|).
 Metrics, over r < 0.5: L1_vphi (per particle, (1/N) sum |v_phi,a - v_phi(r_a)|),
 L1_vphi_binned (shells of dr = 0.02, the shell mean of v_phi against the shell
 mean of the exact v_phi), vphi_peak (highest shell mean; exact 1 at r = 0.2),
@@ -33,7 +34,8 @@ import numpy as np
 
 from taichi_sph.engine import Particles
 from taichi_sph.figures import model_label
-from taichi_sph.glass import glass, hexagonal_lattice
+from taichi_sph.glass import glass
+from taichi_sph.ics import hexagonal_lattice
 from taichi_sph.ics import smoothing_length
 from taichi_sph.kernels import kernel_spec
 from taichi_sph.physics import Physics
@@ -128,7 +130,7 @@ def gresho(n: int = 64, viscosity: str = "mg83", t_end: float = 1.0, kernel: str
     def exact(pos, t):
         rr, _, ph = polar(pos)
         pe = pressure_exact(rr)
-        return {"rho": np.full(len(rr), RHO0), "v": vphi_exact(rr) * ph[:, 0], "P": pe,
+        return {"rho": np.full(len(rr), RHO0), "v": vphi_exact(rr)[:, None] * ph, "P": pe,
                 "u": pe / ((gamma - 1.0) * RHO0)}
 
     def region(pos):

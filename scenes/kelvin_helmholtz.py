@@ -18,7 +18,7 @@ only a few per cent (Miles 1958, J. Fluid Mech. 4, 538).
 
 Set-up: equal masses, the density contrast made by spacing (Price 2012, JCP
 231, 759, sec. 5.1): two periodic strips of 1 x 0.5, each a hexagonal lattice
-(`taichi_sph.glass.hexagonal_lattice`) or an SPH glass (`lattice=glass`), the
+(`taichi_sph.ics.hexagonal_lattice`) or an SPH glass (`lattice=glass`), the
 dense one with sqrt(2) times finer spacing and exactly twice the particles
 (the row counts that achieve this leave each lattice within 9 % of
 equilateral, within 5.2 % for n >= 32; n itself may move by up to 3).
@@ -46,7 +46,8 @@ import numpy as np
 
 from taichi_sph.config import ConfigError
 from taichi_sph.engine import Particles
-from taichi_sph.glass import glass, hexagonal_lattice, hexagonal_stretch
+from taichi_sph.glass import glass
+from taichi_sph.ics import hexagonal_lattice, hexagonal_stretch
 from taichi_sph.ics import smoothing_length
 from taichi_sph.kernels import kernel_spec
 from taichi_sph.physics import Physics

@@ -32,13 +32,9 @@ def toro123(n: int = 0, dim: int = 1, viscosity: str = "mg83", t_end: float = 0.
             kernel: str = "cubic", rows: int = 0):
     """Toro 123 double rarefaction (1, -2, 0.4) | (1, 2, 0.4), gamma 1.4, t 0.15 (1D/2D/3D)."""
     n = n or {1: 1600, 2: 800, 3: 400}[dim]
-    sc = tube_scene("toro123", RiemannState(1.0, -2.0, 0.4), RiemannState(1.0, 2.0, 0.4),
-                    gamma=1.4, t_end=t_end, n=n, dim=dim, viscosity=viscosity, kernel=kernel,
-                    rows=rows, x0=X0, length=LENGTH, region_halfwidth=0.45)
-    # frozen end layers are walls at rest: give them v = 0, so the viscosity sees
-    # the gas arriving at them
-    sc.particles.v[sc.particles.frozen] = 0.0
-    return sc
+    return tube_scene("toro123", RiemannState(1.0, -2.0, 0.4), RiemannState(1.0, 2.0, 0.4),
+                      gamma=1.4, t_end=t_end, n=n, dim=dim, viscosity=viscosity, kernel=kernel,
+                      rows=rows, x0=X0, length=LENGTH, region_halfwidth=0.45)
 
 
 if __name__ == "__main__":

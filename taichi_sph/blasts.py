@@ -53,7 +53,7 @@ def _lattice(dim, n, box, centre, lattice):
     if dim == 2:
         # hexagonal cell area (sqrt(3)/2) dx^2 = 1/n^2
         return hexagonal_lattice(max(2, int(round(box[0] * n * (np.sqrt(3.0) / 2.0) ** 0.5))),
-                                 box, centre)
+                                 box, centre=centre)
     # fcc: 4 sites per cubic cell of side a, 4 / a^3 = n^3
     return fcc_lattice(max(1, int(round(box[0] * n / 4.0 ** (1.0 / 3.0)))), box, centre)
 
@@ -89,13 +89,15 @@ def radial_exact(profile_fn, centre, dim: int):
     """`Scene.exact` from a radial profile: exact(x [N, dim], t) -> rho, v, P, u.
 
     `profile_fn(r, t)` returns the radial solution (rho, v radial, p, u).  The
-    returned "v" is the x-component v_r x_hat . r_hat, the component the L1
-    errors of `taichi_sph.metrics.l1_errors` compare with (they use v[:, 0]).
+    returned "v" is the velocity vector v_r r_hat [N, dim], so that the L1
+    error of `taichi_sph.metrics.l1_errors` is the mean |v - v_exact| over all
+    directions (not only along x); in 1D it is the x-component [N].
     """
     def exact(pos, t):
         r, rhat = radial(np.asarray(pos)[:, :dim], centre)
         sol = profile_fn(r, t)
-        return {"rho": sol["rho"], "v": sol["v"] * rhat[:, 0], "P": sol["p"], "u": sol["u"]}
+        return {"rho": sol["rho"], "v": (sol["v"][:, None] * rhat if dim > 1
+                                            else sol["v"] * rhat[:, 0]), "P": sol["p"], "u": sol["u"]}
     return exact
 
 

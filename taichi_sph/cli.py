@@ -66,8 +66,9 @@ def _cmd_run(args) -> int:
         sets = {**saved, **sets}
     if name is None:
         raise ConfigError("run needs a SCENE (or --resume DIR)")
-    scene = build_scene(name, sets)
+    # the runtime first: building a scene may already run Taichi (an SPH glass)
     info = runtime.init(args.arch, args.precision, threads=args.threads)
+    scene = build_scene(name, sets)
     out = args.resume or args.out or str(Path("runs") / scene.name)
     if args.video is not None and scene.physics.dim > 1:
         from .render.movie import GGUIUnavailable, vulkan_available

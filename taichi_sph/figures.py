@@ -17,6 +17,17 @@ def _sorted_x(arrays):
     return x, order
 
 
+def _local_h(x, h, at: float, window: float = 0.05, k: int = 8) -> float:
+    """Median h of the particles within `window` of x = at, or of the k nearest
+    when the window holds fewer (a near-vacuum, as behind Leblanc's shock)."""
+    if len(x) == 0:
+        return 0.0
+    near = np.abs(x - at) < window
+    if np.count_nonzero(near) < k:
+        near = np.argsort(np.abs(x - at))[:k]
+    return float(np.median(h[near]))
+
+
 def tube_metrics(arrays, t, scene, solution, x0) -> dict:
     """Shock width, post-shock oscillation and contact blip for a Riemann tube at time t."""
     if t <= 0.0:
@@ -28,10 +39,10 @@ def tube_metrics(arrays, t, scene, solution, x0) -> dict:
     h = arrays["h"]
     out = {}
     xc = x0 + solution.u_star * t
-    hc = float(np.median(h[np.abs(x - xc) < 0.05])) if np.any(np.abs(x - xc) < 0.05) else 0.0
+    hc = _local_h(x, h, xc)
     if solution.right_wave == "shock" and hc > 0:
         xs = x0 + solution.shock_speed_right * t
-        hs = float(np.median(h[np.abs(x - xs) < 0.05]))
+        hs = _local_h(x, h, xs)
         sel = order[(x[order] > xc + 3 * hc) & (x[order] < xs + 10 * hs)]
         r_pre, r_post = solution.right.rho, solution.rho_star_right
         frac = (rho[sel] - r_pre) / (r_post - r_pre)

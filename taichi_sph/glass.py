@@ -1,11 +1,7 @@
-"""Uniform-density particle arrangements: close-packed lattices and SPH glasses.
+"""SPH glasses: amorphous uniform-density particle arrangements.
 
-Lattices fill a periodic box exactly (every site has the same neighbours
-across the periodic boundaries):
-  * `hexagonal_lattice` -- the 2D triangular (close-packed) lattice, an even
-    number of rows so that the row offset is periodic;
-  * `close_packed_lattice` -- the 3D face-centred cubic (ABC stacking) or
-    hexagonal close-packed (AB stacking) lattice.
+(The periodic lattices -- `hexagonal_lattice`, `close_packed_lattice` -- live
+in `taichi_sph.ics`; they are importable from here too.)
 
 A *glass* is an amorphous arrangement without preferred directions, made by
 letting random positions relax under their own SPH pressure forces with a
@@ -26,84 +22,10 @@ from pathlib import Path
 
 import numpy as np
 
-from .ics import fcc_lattice
+from .ics import CLOSE_PACKED, close_packed_lattice, hexagonal_lattice, hexagonal_stretch  # noqa: F401
 
 GLASS_VERSION = 1          # bump when the relaxation changes: old cache entries are ignored
 PLATEAU_STEPS = 50         # the relaxation stops when the scatter fell < 2 % over this many
-CLOSE_PACKED = ("fcc", "hcp")
-
-
-# ---------------------------------------------------------------------------
-# lattices
-
-
-def hexagonal_lattice(n_x: int, box, rows: int = 0) -> np.ndarray:
-    """2D hexagonal (triangular) lattice filling the periodic box [0, Lx) x [0, Ly).
-
-    n_x sites per row, dx = Lx / n_x apart; `rows` rows (even, so the half-dx
-    offset of alternate rows is periodic), dy = Ly / rows apart.  rows = 0
-    takes the even number closest to the equilateral Ly / (dx sqrt(3)/2); the
-    lattice is then equilateral up to a stretch of y by at most ~1/rows.
-    (`taichi_sph.ics.hexagonal_lattice` is this lattice with rows = 0 and an
-    optional site at a given centre.)  Returns [n_x * rows, 2] positions.
-    """
-    lx, ly = (float(b) for b in np.asarray(box, dtype=np.float64)[:2])
-    if n_x < 1:
-        raise ValueError(f"n_x must be >= 1, got {n_x}")
-    dx = lx / n_x
-    if rows == 0:
-        rows = max(2, 2 * int(round(ly / (dx * np.sqrt(3.0)))))
-    if rows < 2 or rows % 2:
-        raise ValueError(f"a periodic hexagonal lattice needs an even number of rows, got {rows}")
-    dy = ly / rows
-    i, j = np.meshgrid(np.arange(n_x), np.arange(rows), indexing="ij")
-    x = (i + 0.25 + 0.5 * (j % 2)) * dx
-    y = (j + 0.5) * dy
-    return np.stack([x.ravel(), y.ravel()], axis=1)
-
-
-def hexagonal_stretch(n_x: int, rows: int, box) -> float:
-    """dy / (dx sqrt(3)/2) - 1: how far a hexagonal lattice is from equilateral."""
-    lx, ly = (float(b) for b in np.asarray(box, dtype=np.float64)[:2])
-    return (ly / rows) / (lx / n_x * np.sqrt(3.0) / 2.0) - 1.0
-
-
-def close_packed_lattice(n_x: int, box, kind: str = "fcc") -> np.ndarray:
-    """3D close-packed lattice filling the periodic box [0, box_k) on each axis.
-
-    kind "fcc": face-centred cubic, n_x cubic cells of side a = Lx / n_x along
-    x (4 sites each; the cells along y and z are as many as fit, the lattice
-    stretched to fill the box, cubic when the box is).  kind "hcp": hexagonal
-    close packing, AB-stacked triangular layers in the x-y plane, in
-    orthorhombic cells a x a sqrt(3) x c with c = a sqrt(8/3) (two layers,
-    4 sites each); the counts along y and z are rounded to fit the box, z to
-    an even number of layers.  Nearest-neighbour distance a/sqrt(2) (fcc) or
-    a (hcp).  Returns [n, 3] positions.
-    """
-    box = np.asarray(box, dtype=np.float64)[:3]
-    if kind not in CLOSE_PACKED:
-        raise ValueError(f"unknown close-packed lattice {kind!r}; choose one of "
-                         f"{', '.join(CLOSE_PACKED)}")
-    if kind == "fcc":
-        if np.allclose(box, box[0]):
-            return fcc_lattice(n_x, box)
-        a = box[0] / n_x
-        counts = [n_x] + [max(1, int(round(b / a))) for b in box[1:]]
-        basis = np.array([[0.0, 0.0, 0.0], [0.5, 0.5, 0.0], [0.5, 0.0, 0.5], [0.0, 0.5, 0.5]])
-        cells = np.stack(np.meshgrid(*[np.arange(c) for c in counts], indexing="ij"),
-                         axis=-1).reshape(-1, 3)
-        return ((cells[:, None, :] + basis[None] + 0.25).reshape(-1, 3)
-                * (box / np.array(counts)))
-    a = box[0] / n_x
-    ny = max(1, int(round(box[1] / (a * np.sqrt(3.0)))))
-    nz = max(1, int(round(box[2] / (a * np.sqrt(8.0 / 3.0)))))
-    # orthorhombic hcp cell in units of its sides: layer A at z = 0, layer B at z = 1/2
-    basis = np.array([[0.0, 0.0, 0.0], [0.5, 0.5, 0.0],
-                      [0.5, 5.0 / 6.0, 0.5], [0.0, 1.0 / 3.0, 0.5]])
-    cells = np.stack(np.meshgrid(np.arange(n_x), np.arange(ny), np.arange(nz), indexing="ij"),
-                     axis=-1).reshape(-1, 3)
-    shift = np.array([0.25, 1.0 / 12.0, 0.25])     # keep every site off the box faces
-    return (cells[:, None, :] + basis[None] + shift).reshape(-1, 3) * (box / [n_x, ny, nz])
 
 
 # ---------------------------------------------------------------------------
@@ -163,9 +85,9 @@ def glass(n: int, dim: int, box=None, seed: int = 0, kernel: str = "cubic", eta:
     dominated by the ~10-35 ms per-step overhead.  Measured on a loaded 2-core
     CPU (f64, cubic spline): n = 256, 386 steps, 13 s; n = 4096, 477 steps,
     41 s; 3D n = 500, 362 steps, 26 s.
-    The Taichi runtime must be started (`taichi_sph.runtime.init`); if it has
-    not been (a scene built by the command line before its own `init`), a CPU
-    f64 runtime is started here, which the caller's later `init` replaces.
+    A relaxation needs a started Taichi runtime (`taichi_sph.runtime.init`;
+    the command line starts it before building a scene); a cached glass does
+    not.
 
     Returns positions [n, dim] inside [0, box), in a deterministic spatial
     order; with info=True also a dict (rho_scatter, rho_scatter_start, steps,
@@ -210,9 +132,10 @@ def _relax(p: dict) -> tuple[np.ndarray, dict]:
     from .kernels import kernel_spec
     from .physics import Physics
 
-    import taichi as ti
-    if ti.lang.impl.get_runtime().prog is None:       # nobody has started Taichi yet
-        runtime.init("cpu", "f64")
+    if not runtime.current():
+        raise RuntimeError("relaxing a glass runs the SPH engine: start Taichi first with "
+                           "taichi_sph.runtime.init(arch, precision) (the command line "
+                           "does this itself)")
     n, dim = p["n"], p["dim"]
     box = np.asarray(p["box"])
     rng = np.random.default_rng(p["seed"])

@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
+CLOSE_PACKED = ("fcc", "hcp")      # the 3D close-packed lattices of `close_packed_lattice`
+
 
 def cubic_lattice(counts, spacing, origin=None) -> np.ndarray:
     """Cell-centred lattice: counts[k] points along axis k, spacing[k] apart.
@@ -73,23 +75,6 @@ def _wrap_to_site(x: np.ndarray, box: np.ndarray, centre) -> np.ndarray:
     return x - box * np.floor(x / box)
 
 
-def hexagonal_lattice(nx: int, box, centre=None) -> np.ndarray:
-    """2D hexagonal (triangular) lattice filling the periodic box [0, Lx] x [0, Ly].
-
-    nx sites per row along x (spacing dx = Lx/nx); the number of rows is the
-    even number closest to Ly / (dx sqrt(3)/2), so the lattice tiles the
-    periodic box, equilateral up to a stretch of y by under 1/rows.  `centre`:
-    put a site there (e.g. the centre of a blast).  Returns [n, 2] positions.
-    """
-    lx, ly = (float(b) for b in box[:2])
-    dx = lx / nx
-    rows = max(2, 2 * int(round(ly / (dx * np.sqrt(3.0)))))
-    dy = ly / rows
-    i, j = np.meshgrid(np.arange(nx), np.arange(rows), indexing="ij")
-    x = np.stack([((i + 0.25 + 0.5 * (j % 2)) * dx).ravel(), ((j + 0.5) * dy).ravel()], axis=1)
-    return _wrap_to_site(x, np.array([lx, ly]), centre)
-
-
 def fcc_lattice(ncell: int, box, centre=None) -> np.ndarray:
     """3D face-centred cubic (close-packed) lattice filling the periodic box.
 
@@ -102,3 +87,72 @@ def fcc_lattice(ncell: int, box, centre=None) -> np.ndarray:
     corners = cubic_lattice([ncell] * 3, 1.0) - 0.5         # integer cell corners
     x = (corners[:, None, :] + basis[None, :, :] + 0.25).reshape(-1, 3) * a
     return _wrap_to_site(x, box, centre)
+
+
+def hexagonal_lattice(n_x: int, box, rows: int = 0, centre=None) -> np.ndarray:
+    """2D hexagonal (triangular) lattice filling the periodic box [0, Lx) x [0, Ly).
+
+    n_x sites per row, dx = Lx / n_x apart; `rows` rows (even, so the half-dx
+    offset of alternate rows is periodic), dy = Ly / rows apart.  rows = 0
+    takes the even number closest to the equilateral Ly / (dx sqrt(3)/2); the
+    lattice is then equilateral up to a stretch of y by at most ~1/rows.
+    `centre`: translate the lattice (periodically) so that a site sits there,
+    e.g. at the centre of a blast.  Returns [n_x * rows, 2] positions.
+    """
+    lx, ly = (float(b) for b in np.asarray(box, dtype=np.float64)[:2])
+    if n_x < 1:
+        raise ValueError(f"n_x must be >= 1, got {n_x}")
+    dx = lx / n_x
+    if rows == 0:
+        rows = max(2, 2 * int(round(ly / (dx * np.sqrt(3.0)))))
+    if rows < 2 or rows % 2:
+        raise ValueError(f"a periodic hexagonal lattice needs an even number of rows, got {rows}")
+    dy = ly / rows
+    i, j = np.meshgrid(np.arange(n_x), np.arange(rows), indexing="ij")
+    x = (i + 0.25 + 0.5 * (j % 2)) * dx
+    y = (j + 0.5) * dy
+    return _wrap_to_site(np.stack([x.ravel(), y.ravel()], axis=1), np.array([lx, ly]), centre)
+
+
+def hexagonal_stretch(n_x: int, rows: int, box) -> float:
+    """dy / (dx sqrt(3)/2) - 1: how far a hexagonal lattice is from equilateral."""
+    lx, ly = (float(b) for b in np.asarray(box, dtype=np.float64)[:2])
+    return (ly / rows) / (lx / n_x * np.sqrt(3.0) / 2.0) - 1.0
+
+
+def close_packed_lattice(n_x: int, box, kind: str = "fcc") -> np.ndarray:
+    """3D close-packed lattice filling the periodic box [0, box_k) on each axis.
+
+    kind "fcc": face-centred cubic, n_x cubic cells of side a = Lx / n_x along
+    x (4 sites each; the cells along y and z are as many as fit, the lattice
+    stretched to fill the box, cubic when the box is).  kind "hcp": hexagonal
+    close packing, AB-stacked triangular layers in the x-y plane, in
+    orthorhombic cells a x a sqrt(3) x c with c = a sqrt(8/3) (two layers,
+    4 sites each); the counts along y and z are rounded to fit the box, z to
+    an even number of layers.  Nearest-neighbour distance a/sqrt(2) (fcc) or
+    a (hcp).  Returns [n, 3] positions.
+    """
+    box = np.asarray(box, dtype=np.float64)[:3]
+    if kind not in CLOSE_PACKED:
+        raise ValueError(f"unknown close-packed lattice {kind!r}; choose one of "
+                         f"{', '.join(CLOSE_PACKED)}")
+    if kind == "fcc":
+        if np.allclose(box, box[0]):
+            return fcc_lattice(n_x, box)
+        a = box[0] / n_x
+        counts = [n_x] + [max(1, int(round(b / a))) for b in box[1:]]
+        basis = np.array([[0.0, 0.0, 0.0], [0.5, 0.5, 0.0], [0.5, 0.0, 0.5], [0.0, 0.5, 0.5]])
+        cells = np.stack(np.meshgrid(*[np.arange(c) for c in counts], indexing="ij"),
+                         axis=-1).reshape(-1, 3)
+        return ((cells[:, None, :] + basis[None] + 0.25).reshape(-1, 3)
+                * (box / np.array(counts)))
+    a = box[0] / n_x
+    ny = max(1, int(round(box[1] / (a * np.sqrt(3.0)))))
+    nz = max(1, int(round(box[2] / (a * np.sqrt(8.0 / 3.0)))))
+    # orthorhombic hcp cell in units of its sides: layer A at z = 0, layer B at z = 1/2
+    basis = np.array([[0.0, 0.0, 0.0], [0.5, 0.5, 0.0],
+                      [0.5, 5.0 / 6.0, 0.5], [0.0, 1.0 / 3.0, 0.5]])
+    cells = np.stack(np.meshgrid(np.arange(n_x), np.arange(ny), np.arange(nz), indexing="ij"),
+                     axis=-1).reshape(-1, 3)
+    shift = np.array([0.25, 1.0 / 12.0, 0.25])     # keep every site off the box faces
+    return (cells[:, None, :] + basis[None] + shift).reshape(-1, 3) * (box / [n_x, ny, nz])

@@ -94,7 +94,10 @@ def particles_from_snapshot(snap: io.Snapshot, sim_fields=None) -> Particles:
                      extra=extra)
 
 
-def _conservation(first: dict, last: dict) -> dict:
+def _conservation(first: dict, last: dict, isothermal: bool = False) -> dict:
+    """Relative changes of mass, momentum and energy between two diagnostics
+    records.  An isothermal gas is held at fixed u, i.e. it exchanges heat with
+    a bath, so its total energy is not conserved: energy_rel is None there."""
     e0 = first["energy"]
     p0 = np.asarray(first["momentum"])
     p1 = np.asarray(last["momentum"])
@@ -102,7 +105,7 @@ def _conservation(first: dict, last: dict) -> dict:
     return {"mass_rel": abs(last["mass"] - first["mass"]) / first["mass"],
             "momentum_change": (p1 - p0).tolist(),
             "momentum_rel": float(np.abs(p1 - p0).max() / scale),
-            "energy_rel": (last["energy"] - e0) / abs(e0)}
+            "energy_rel": None if isothermal else (last["energy"] - e0) / abs(e0)}
 
 
 def _write_failure(sim: Simulation, scene, out, err: RunGuardError) -> None:
@@ -245,7 +248,8 @@ def run(scene, out_dir=None, *, progress: bool | None = None, figure: bool = Fal
         "wall_time_s": wall, "phase_time_s": dict(sim.timings),
         "particle_steps_per_s": steps * sim.state.n / wall if wall > 0 else None,
         "h_solve": dict(sim.h_solve), "state_bytes_per_particle": sim.state.nbytes() / sim.state.n,
-        "conservation": _conservation(series[0], series[-1]),
+        "conservation": _conservation(series[0], series[-1],
+                                      isothermal=sim.physics.eos == "isothermal"),
         "energy_series": series,
         "metrics": scene_metrics(sim, scene), "snapshots": snapshots,
     }
@@ -265,7 +269,8 @@ def summary(record: dict) -> str:
     parts = [f"{record['scene']}: N={record['n_particles']} t={record['t']:.4g} "
              f"steps={record['steps']} wall={record['wall_time_s']:.2f}s "
              f"({record['particle_steps_per_s'] or 0:.3g} particle-steps/s)",
-             f"dE/E={c['energy_rel']:.2e}"]
+             "dE/E=n/a (isothermal)" if c["energy_rel"] is None
+             else f"dE/E={c['energy_rel']:.2e}"]
     for key in ("L1_rho", "L1_v", "L1_P", "L1_u"):
         if key in m:
             parts.append(f"{key}={m[key]:.3e}")

@@ -25,8 +25,9 @@ def tube_scene(name: str, left: RiemannState, right: RiemannState, *, gamma: flo
     """A tube along x on [0, length] with the jump at x0.
 
     `n` particles span the left state along x; 2D/3D tubes are periodic across.
-    Particles within one kernel support of either end are frozen (they keep the
-    initial state), so the ends do not disturb the flow before the waves arrive.
+    Particles within one kernel support of either end are frozen walls at rest
+    (the initial rho, P, u, with v = 0), so the ends do not disturb the flow
+    before the waves arrive (as long as the states next to them are at rest).
     L1 errors are measured where |x - x0| < region_halfwidth.
     """
     solution = solve_riemann(left, right, gamma)      # also rejects vacuum-forming states
@@ -43,6 +44,9 @@ def tube_scene(name: str, left: RiemannState, right: RiemannState, *, gamma: flo
     frozen = (xs < width) | (xs > box[0] - width)
     v = np.zeros_like(x)
     v[:, 0] = vx
+    # frozen layers are walls at rest: a frozen particle does not move, so a
+    # stored velocity would be one the viscosity sees but the flow never has
+    v[frozen] = 0.0
     u = p / ((gamma - 1.0) * rho)
     particles = Particles(x=x, v=v, m=np.full(len(x), m), u=u, h=h, rho=rho,
                           ids=np.arange(len(x)), frozen=frozen)

@@ -292,3 +292,28 @@ def test_noh_scaling_and_rh():
     assert post["rho"][0] == pytest.approx(rho0 * ((gamma + 1) / (gamma - 1)) ** dim)
     assert post["u"][0] == pytest.approx(0.5 * v0**2)
     assert np.all(noh_profile(np.array([0.0, 1.0]), 0.0, gamma, dim, rho0, v0)["rho"] == rho0)
+
+
+def test_l1_velocity_of_a_radial_flow_sees_every_direction():
+    """A radial exact solution compares the whole velocity vector: an error
+    along y is counted as much as one along x."""
+    from taichi_sph.blasts import radial_exact
+    from taichi_sph.metrics import l1_errors
+    rng = np.random.default_rng(3)
+    x = rng.uniform(0.0, 1.0, (500, 2))
+    centre = np.array([0.5, 0.5])
+
+    def profile(r, t):
+        return {"rho": np.ones_like(r), "v": -np.ones_like(r), "p": np.ones_like(r),
+                "u": np.ones_like(r)}
+    ex = radial_exact(profile, centre, 2)(x, 0.1)
+    v = ex["v"].copy()
+    v[:, 1] += 0.3                                  # a pure y error of 0.3
+    arrays = {"rho": ex["rho"], "v": v, "P": ex["P"], "u": ex["u"]}
+    m = l1_errors(arrays, ex, np.ones(len(x), bool))
+    assert m["L1_v"] == pytest.approx(0.3, rel=1e-12)
+    assert m["L1_rho"] == 0.0
+    # tubes give one component and are compared with v_x
+    tube = {"v": np.zeros(len(x))}
+    assert l1_errors({**arrays, "v": v}, tube, np.ones(len(x), bool))["L1_v"] == pytest.approx(
+        np.mean(np.abs(v[:, 0])))

@@ -8,7 +8,8 @@ from conftest import run_scene
 from taichi_sph import io
 from taichi_sph.config import ConfigError
 from taichi_sph.engine import Particles, Simulation
-from taichi_sph.glass import close_packed_lattice, density_scatter, glass, hexagonal_lattice
+from taichi_sph.glass import density_scatter, glass
+from taichi_sph.ics import close_packed_lattice, hexagonal_lattice
 from taichi_sph.physics import Physics
 from taichi_sph.scene import build_scene
 from taichi_sph.scenes import gresho as gr
@@ -199,3 +200,16 @@ def test_gresho_cd10_keeps_more_kinetic_energy_than_mg83(ti_cpu):
     # measured at n = 32, t = 0.1: mg83 0.830, cd10 0.936 (t = 0.2: 0.698, 0.883, and
     # 0.886 with no viscosity; n = 64, t = 1: 0.31, 0.59)
     assert ke["cd10"] > ke["mg83"] + 0.05
+
+
+def test_glass_without_a_runtime_says_how_to_start_one(tmp_path):
+    """Relaxing a glass runs the engine; without a Taichi runtime the error says
+    what to call (nothing starts Taichi behind the caller's back)."""
+    import subprocess
+    import sys
+    code = ("from taichi_sph.glass import glass\n"
+            "try:\n    glass(64, 2, cache=False)\n"
+            "except RuntimeError as err:\n    print('ERR', err)\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         env={**__import__("os").environ, "TAICHI_SPH_CACHE": str(tmp_path)})
+    assert "ERR" in out.stdout and "taichi_sph.runtime.init" in out.stdout
