@@ -1,7 +1,7 @@
 """The `taichi-sph` command line (also `python -m taichi_sph`, `python scenes/X.py`).
 
-    taichi-sph run SCENE [--set KEY=VALUE ...] [--arch A] [--precision P] [--out DIR]
-                         [--figure] [--resume DIR]
+    taichi-sph run SCENE [--set KEY=VALUE ...] [--params FILE] [--arch A] [--precision P]
+                         [--out DIR] [--figure] [--resume DIR] [--write-ics FILE]
     taichi-sph scenes            list scenes, their summary line and parameters
     taichi-sph viscosities       list viscosity / conductivity models and tunables
     taichi-sph bench [...]       particle-steps/s by phase (see `taichi_sph.bench`)
@@ -34,10 +34,17 @@ def _parse_sets(items) -> dict:
 def _add_run_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--set", action="append", nargs="+", metavar="KEY=VALUE",
                    help="scene keyword or physics tunable (repeatable)")
-    p.add_argument("--arch", default="cpu",
-                   help="cpu | cuda | vulkan | metal | gpu (default cpu)")
-    p.add_argument("--precision", default="f64", help="f32 | f64 (default f64)")
+    p.add_argument("--params", default=None, metavar="FILE",
+                   help="parameters from a TOML file (a run's DIR/params.toml repeats it); "
+                        "--set overrides them")
+    p.add_argument("--arch", default=None,
+                   help="cpu | cuda | vulkan | metal | gpu (default cpu, or the --params file's)")
+    p.add_argument("--precision", default=None,
+                   help="f32 | f64 (default f64, or the --params file's)")
     p.add_argument("--out", default=None, help="output folder (default runs/SCENE)")
+    p.add_argument("--write-ics", default=None, metavar="FILE",
+                   help="write the scene's initial conditions for SWIFT to FILE (HDF5) and "
+                        "a SWIFT parameter file beside it (.yml), then stop")
     p.add_argument("--figure", action="store_true", help="write the scene's figure at the end")
     p.add_argument("--resume", default=None, metavar="DIR",
                    help="continue the run in DIR from its newest snapshot")
@@ -53,6 +60,12 @@ def _cmd_run(args) -> int:
     from .scene import build_scene
     sets = _parse_sets(args.set)
     name = args.scene
+    run_opts = {}
+    if args.params:
+        from .paramfile import read_params
+        file_scene, file_params, run_opts = read_params(args.params)
+        name = name or file_scene
+        sets = {**file_params, **sets}
     if args.resume:
         # the run's own parameters come back from its newest snapshot; --set may add to them
         from . import io
@@ -67,14 +80,23 @@ def _cmd_run(args) -> int:
     if name is None:
         raise ConfigError("run needs a SCENE (or --resume DIR)")
     scene = build_scene(name, sets)
-    info = runtime.init(args.arch, args.precision, threads=args.threads)
+    if args.write_ics:
+        from .runner import write_ics
+        h5, yml = write_ics(scene, args.write_ics)
+        print(f"{scene.name}: N={scene.particles.n} initial conditions for SWIFT -> {h5}, "
+              f"parameters -> {yml}")
+        return 0
+    arch = args.arch or run_opts.get("arch", "cpu")
+    precision = args.precision or run_opts.get("precision", "f64")
+    info = runtime.init(arch, precision, threads=args.threads)
     out = args.resume or args.out or str(Path("runs") / scene.name)
     if args.video is not None and scene.physics.dim > 1:
         from .render.movie import GGUIUnavailable, vulkan_available
         if not vulkan_available():             # fail before the run, not after it
             raise GGUIUnavailable()
+    ref = name if not str(name).endswith(".py") else str(Path(name).resolve())
     res = run(scene, out, progress=False if args.no_progress else None, figure=args.figure,
-              resume=args.resume is not None)
+              resume=args.resume is not None, scene_ref=ref)
     print(summary(res.record) + f"  [{info['arch']}, {info['precision']}] -> {out}")
     if args.video is not None:
         from . import io

@@ -39,8 +39,20 @@ Forms that the readers depend on (checked against yt 4.4.3 and swiftsimio
   and ``Parameters/InitialConditions:periodic`` with ``float()`` /
   ``int()``. NumPy 2.3 accepts that for 1-element arrays, NumPy 2.4 raises,
   so yt opens these files only with NumPy < 2.4 (as it does SWIFT's own).
-* yt reads 3D files only: in 1D/2D its periodicity list is shorter than
-  the 3 entries its particle index wants.
+* yt's SWIFT frontend builds its periodicity list with one entry per used
+  axis, while its particle index wants 3: ``yt.load`` of a 1D/2D file
+  succeeds but the first field access fails. :func:`yt_load` pads the list
+  and 1D/2D files then work (slices in the z = 0 plane).
+* The readers take ``SmoothingLengths`` in their own conventions: yt as the
+  radius where its kernel reaches zero, swiftsimio as SWIFT's h (kernel
+  support 1.936 h for its Wendland C2). This code's h has support
+  ``zeta * h`` (zeta = 2 for the cubic B-spline, see ``kernels.py``), so
+  interpolated images differ from our own kernel sums in their smoothing,
+  not in their totals.
+
+Initial conditions for SWIFT itself (:func:`write_ics`) use the singular
+dataset names SWIFT reads (``SmoothingLength``, ``InternalEnergy``);
+:func:`read_ics` reads them back.
 
 This module is plain NumPy + h5py; it does not import Taichi.
 """
@@ -62,10 +74,14 @@ __all__ = [
     "FIELD_UNITS",
     "Snapshot",
     "SnapshotError",
+    "IC_NAMES",
     "list_snapshots",
+    "read_ics",
     "read_snapshot",
     "snapshot_path",
+    "write_ics",
     "write_snapshot",
+    "yt_load",
 ]
 
 #: Number of particle-type slots in the Gadget-style header arrays (gas is 0).
@@ -123,6 +139,13 @@ _VECTOR_ATTR = "taichi_sph: vector padded to 3 components"
 #: Header attribute of our own: which used axes are periodic.
 _PERIODIC_ATTR = "PeriodicAxes"
 _PERIODIC_PARAM = "InitialConditions:periodic"
+
+#: The singular names SWIFT reads in initial-conditions files (SWIFT
+#: documentation, "Initial Conditions") for datasets whose snapshot names
+#: are plural. Coordinates, Velocities, Masses and ParticleIDs are the same.
+IC_NAMES = {"SmoothingLengths": "SmoothingLength", "InternalEnergies": "InternalEnergy",
+            "Densities": "Density", "Entropies": "Entropy"}
+_FROM_IC_NAME = {v: k for k, v in IC_NAMES.items()}
 
 _SNAPSHOT_RE = re.compile(r"snapshot_(\d{4,})\.hdf5")
 
@@ -669,14 +692,17 @@ def _header_attr(header: h5py.Group, path: Path, name: str):
     return header.attrs[name]
 
 
-def _read_open_file(h5: h5py.File, path: Path) -> Snapshot:
+def _read_open_file(h5: h5py.File, path: Path, ics: bool = False) -> Snapshot:
     header = _require(h5, path, "Header")
     part = _require(h5, path, "PartType0")
 
     box = np.asarray(_header_attr(header, path, "BoxSize"), dtype=np.float64).reshape(-1)
     if box.size == 1:  # Gadget-style cubic box
         box = np.repeat(box, 3)
-    time = float(_first(_header_attr(header, path, "Time")))
+    if ics and "Time" not in header.attrs:
+        time = 0.0                       # initial conditions need not say
+    else:
+        time = float(_first(_header_attr(header, path, "Time")))
     dim = int(_first(header.attrs["Dimension"])) if "Dimension" in header.attrs else 3
     if dim not in (1, 2, 3):
         raise SnapshotError(path, f"/Header/Dimension is {dim}, not 1, 2 or 3")
@@ -719,6 +745,8 @@ def _read_open_file(h5: h5py.File, path: Path) -> Snapshot:
         if not isinstance(dset, h5py.Dataset):
             continue
         data = dset[()]
+        if ics:
+            name = _FROM_IC_NAME.get(name, name)
         if dset.attrs.get(_VECTOR_ATTR) is not None and data.ndim == 2:
             data = np.ascontiguousarray(data[:, :dim])
         elif name in _VECTOR_FIELDS and data.ndim == 2 and data.shape[1] == 3 and dim < 3:
@@ -763,9 +791,14 @@ def read_snapshot(path: os.PathLike | str) -> Snapshot:
         ``/PartType0``, ``Coordinates``, header attributes). The message
         names the file and the problem.
     """
+    return _read_path(path, ics=False)
+
+
+def _read_path(path, ics: bool) -> Snapshot:
     path = Path(path)
+    what = "initial-conditions" if ics else "snapshot"
     if not path.exists():
-        raise SnapshotError(path, "snapshot file does not exist")
+        raise SnapshotError(path, f"{what} file does not exist")
     if not path.is_file():
         raise SnapshotError(path, "is not a regular file")
     try:
@@ -774,9 +807,169 @@ def read_snapshot(path: os.PathLike | str) -> Snapshot:
         raise SnapshotError(path, f"not a readable HDF5 file ({exc})") from None
     try:
         with h5:
-            return _read_open_file(h5, path)
+            return _read_open_file(h5, path, ics=ics)
     except SnapshotError:
         raise
     except (OSError, KeyError, ValueError, TypeError, IndexError) as exc:
-        raise SnapshotError(path, f"corrupt or unreadable snapshot ({type(exc).__name__}: "
+        raise SnapshotError(path, f"corrupt or unreadable {what} ({type(exc).__name__}: "
                             f"{exc})") from None
+
+
+def read_ics(path: os.PathLike | str) -> Snapshot:
+    """Read a SWIFT-format initial-conditions file (or any snapshot).
+
+    SWIFT's singular dataset names (``SmoothingLength``, ``InternalEnergy``,
+    ``Density``, ``Entropy``) are accepted and returned under the plural
+    snapshot names (``SmoothingLengths``, ...); a missing ``Header/Time``
+    reads as 0 and a missing ``Header/Dimension`` as 3.
+
+    Returns
+    -------
+    Snapshot
+        As :func:`read_snapshot`: ``fields["Coordinates"]`` (N, dim) in the
+        unit of length, ``Velocities`` (N, dim), ``Masses``, ``ParticleIDs``,
+        ``SmoothingLengths``, ``InternalEnergies`` (N,), and ``units`` from
+        the file's ``/Units`` group (None for code units).
+
+    Raises
+    ------
+    SnapshotError
+        If the file is missing, unreadable or lacks ``/Header``,
+        ``/PartType0`` or ``Coordinates``.
+    """
+    return _read_path(path, ics=True)
+
+
+def write_ics(path: os.PathLike | str, snap: Snapshot, code_name: str = "taichi_sph",
+              code_version: str | None = None) -> Path:
+    """Write ``snap`` as a SWIFT initial-conditions file, atomically.
+
+    The file has what SWIFT's documentation ("Initial Conditions") asks for:
+    ``/Header`` with ``BoxSize`` (3), ``NumPart_Total`` and
+    ``NumPart_Total_HighWord`` (6 each, the low and high 32-bit words),
+    ``Flag_Entropy_ICs`` = 0 (``InternalEnergy`` is given), ``Dimension``,
+    ``NumFilesPerSnapshot`` = 1, ``MassTable`` (zeros: masses per particle);
+    ``/Units`` with the five "Unit ... in cgs (U_?)" attributes (from
+    ``snap.units``; code units write 1.0); and ``/PartType0`` with
+    ``Coordinates`` and ``Velocities`` (N, 3) float64, zero-padded in 1D/2D,
+    ``Masses``, ``SmoothingLength``, ``InternalEnergy`` (N,) float64 and
+    ``ParticleIDs`` (N,) unsigned 64-bit, IDs >= 1 as SWIFT wants -- the
+    singular names SWIFT reads. ``Density`` is added when ``snap.fields``
+    has ``Densities``. ``/Code`` names the producer.
+
+    Parameters
+    ----------
+    path : path-like
+        Destination; missing parent folders are created.
+    snap : Snapshot
+        Needs ``Coordinates``, ``Velocities``, ``Masses``,
+        ``SmoothingLengths`` and ``InternalEnergies``; ``ParticleIDs``
+        default to 1..N.
+
+    Returns
+    -------
+    Path
+        The file written.
+    """
+    required = ("Coordinates", "Velocities", "Masses", "SmoothingLengths", "InternalEnergies")
+    missing = [name for name in required if name not in snap.fields]
+    if missing:
+        raise ValueError(f"initial conditions need {', '.join(missing)} "
+                         f"(have: {', '.join(sorted(snap.fields))})")
+    fields = {name: snap.fields[name] for name in required}
+    n = int(np.shape(fields["Coordinates"])[0])
+    ids = np.asarray(snap.fields.get("ParticleIDs", np.arange(n)))
+    if ids.dtype.kind not in "iu" or ids.shape != (n,):
+        raise ValueError(f"ParticleIDs must be N = {n} integers, got {ids.dtype} {ids.shape}")
+    if np.any(ids < 0):
+        raise ValueError("ParticleIDs must be non-negative")
+    if ids.min() == 0:                     # SWIFT reserves 0
+        ids = ids + 1
+    if len(np.unique(ids)) != n:
+        raise ValueError("ParticleIDs must be unique")
+    fields["ParticleIDs"] = ids.astype(np.uint64)
+    if "Densities" in snap.fields:
+        fields["Densities"] = snap.fields["Densities"]
+    checked = Snapshot(time=snap.time, dim=snap.dim, box_size=snap.box_size,
+                       periodic=snap.periodic, fields=fields, units=snap.units)
+    n, prepared = _prepare_fields(checked)
+    units = _unit_values(snap.units)
+    version = _resolve_version(code_version)
+
+    def write(h5):
+        header = h5.create_group("Header")
+        header.attrs["BoxSize"] = checked.box_size.astype(np.float64)
+        header.attrs["Dimension"] = _one(snap.dim, np.int32)
+        header.attrs["Time"] = _one(snap.time, np.float64)
+        total = np.zeros(N_PART_TYPES, dtype=np.uint32)
+        total[0] = n & 0xFFFFFFFF
+        high = np.zeros(N_PART_TYPES, dtype=np.uint32)
+        high[0] = n >> 32
+        this_file = np.zeros(N_PART_TYPES, dtype=np.int64)
+        this_file[0] = n
+        header.attrs["NumPart_Total"] = total
+        header.attrs["NumPart_Total_HighWord"] = high
+        header.attrs["NumPart_ThisFile"] = this_file
+        header.attrs["Flag_Entropy_ICs"] = np.zeros(N_PART_TYPES, dtype=np.int32)
+        header.attrs["NumFilesPerSnapshot"] = _one(1, np.int32)
+        header.attrs["MassTable"] = np.zeros(N_PART_TYPES, dtype=np.float64)
+        header.attrs[_PERIODIC_ATTR] = np.array(snap.periodic, dtype=np.int32)
+        group = h5.create_group("Units")
+        for key in UNIT_KEYS:
+            group.attrs[_UNIT_ATTRS[key]] = _one(units[key], np.float64)
+        code = h5.create_group("Code")
+        code.attrs["Code"] = _bytes(code_name)
+        code.attrs["Code Version"] = _bytes(version)
+        part = h5.create_group("PartType0")
+        for name, (data, _vector) in prepared.items():
+            if data.dtype.kind == "f":
+                data = data.astype(np.float64, copy=False)
+            part.create_dataset(IC_NAMES.get(name, name), data=data)
+
+    return _atomic_write(Path(path), write)
+
+
+def _atomic_write(path: Path, write) -> Path:
+    """Run ``write(h5file)`` on a temporary file, then rename it over ``path``."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+    try:
+        with h5py.File(tmp, "w") as h5:
+            write(h5)
+            h5.flush()
+        _fsync_path(tmp)
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            tmp.unlink()
+        except FileNotFoundError:
+            pass
+        raise
+    _fsync_path(path.parent, directory=True)
+    return path
+
+
+def yt_load(path: os.PathLike | str, **kwargs):
+    """``yt.load(path)`` that also works for 1D and 2D snapshots.
+
+    yt's SWIFT frontend (4.4) sets one periodicity flag per used axis, but its
+    particle index wants three; this pads the flags with False for the unused
+    axes (where every particle sits at coordinate 0) before the index is
+    built. 3D snapshots load unchanged. Slices and projections of a 1D/2D
+    snapshot are taken in the z = 0 plane; yt's SPH interpolation there uses
+    its 3D kernel, and with ``ds.use_sph_normalization`` (yt's default) the
+    normalised values are weighted means of the particle values.
+
+    Returns
+    -------
+    yt Dataset
+        A ``SwiftDataset``; ``("gas", "density")``, ``("PartType0", NAME)``
+        for every dataset (``ViscousHeatingRates``, ``ViscousHeat``, ...), in
+        the units recorded in the file.
+    """
+    import yt
+    ds = yt.load(str(path), **kwargs)
+    per = tuple(bool(p) for p in ds._periodicity)
+    if len(per) < 3:
+        ds._periodicity = per + (False,) * (3 - len(per))
+    return ds

@@ -17,6 +17,7 @@ import numpy as np
 
 from . import __version__, io
 from .engine import Particles, Simulation
+from .config import ConfigError
 from .guard import RunGuardError
 from .metrics import l1_errors
 from .runtime import current
@@ -24,9 +25,17 @@ from .runtime import current
 
 @dataclass
 class RunResult:
+    """What `run` returns: the simulation in its final state, run.json's record, the
+    output folder (None when nothing was written)."""
+
     sim: Simulation
     record: dict
     out_dir: Path | None
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        """Every particle field as numpy, sorted by particle ID, in code units:
+        ``x``, ``v`` [N, dim]; ``m``, ``u``, ``h``, ``rho``, ``P`` ... [N]."""
+        return self.sim.arrays()
 
 
 class _Progress:
@@ -71,9 +80,11 @@ def snapshot_of(sim: Simulation, scene) -> io.Snapshot:
               if isinstance(v, (bool, int, float, str))}
     params.update({f"Physics:{k}": v for k, v in sim.physics.describe().items()
                    if isinstance(v, (bool, int, float, str))})
+    units = getattr(scene, "units", None)
     return io.Snapshot(
         time=sim.t, dim=sim.dim, box_size=sim.box, periodic=tuple(sim.physics.periodic[:sim.dim]),
         fields=fields, parameters=params,
+        units=units.snapshot_units() if units is not None else None,
         hydro_scheme={k: v for k, v in sim.scheme().items()
                       if isinstance(v, (bool, int, float, str))},
         extra={"step": sim.step_count, "scene": scene.name, "dt_next": sim.dt_next,
@@ -88,10 +99,178 @@ def particles_from_snapshot(snap: io.Snapshot, sim_fields=None) -> Particles:
     extra = {(k[len("Restart_"):] if k.startswith("Restart_") else k): v
              for k, v in f.items() if k not in core}
     frozen = f.get("Frozen")
+    missing = [k for k in ("Coordinates", "Velocities", "Masses", "InternalEnergies",
+                           "SmoothingLengths") if k not in f]
+    if missing:
+        raise ConfigError(f"cannot start from this file: it has no {', '.join(missing)} "
+                          "(an entropy-based file, Flag_Entropy_ICs = 1, is not supported)")
+    ids = f.get("ParticleIDs")
     return Particles(x=f["Coordinates"], v=f["Velocities"], m=f["Masses"],
-                     u=f["InternalEnergies"], h=f["SmoothingLengths"], rho=f["Densities"],
-                     ids=f["ParticleIDs"], frozen=None if frozen is None else frozen != 0,
+                     u=f["InternalEnergies"], h=f["SmoothingLengths"], rho=f.get("Densities"),
+                     ids=None if ids is None else ids.astype(np.int64),
+                     frozen=None if frozen is None else frozen != 0,
                      extra=extra)
+
+
+def scene_from_ics(path, t_end: float, *, n_outputs: int = 4, name: str | None = None,
+                   units=None, **physics):
+    """A `Scene` that starts from an initial-conditions file.
+
+    Parameters
+    ----------
+    path : path-like
+        A SWIFT-format initial-conditions file (singular dataset names such as
+        ``SmoothingLength`` and ``InternalEnergy`` accepted, see
+        `io.read_ics`) or any snapshot of this code. Coordinates must lie in
+        ``[0, BoxSize]``; the smoothing lengths are a first guess (with
+        adaptive h the code solves for its own).
+    t_end : float
+        End time, in the file's unit of time.
+    n_outputs : int
+        Snapshots after the initial one, equally spaced in time.
+    name : str, optional
+        Scene name (default: the file's stem).
+    units : optional
+        Unit system (`taichi_sph.units.resolve_units`); default: the file's ``/Units``.
+    **physics
+        `Physics` keywords (``gamma``, ``kernel``, ``viscosity``, ``alpha``, ...);
+        ``dim`` and ``periodic`` come from the file (``InitialConditions:periodic``
+        or our own per-axis flags; default non-periodic).
+
+    Returns
+    -------
+    Scene
+    """
+    from .physics import Physics
+    from .scene import Scene
+    from .units import resolve_units
+    path = Path(path)
+    snap = io.read_ics(path)
+    dim = snap.dim
+    base = {k: physics.pop(k) for k in list(physics)
+            if k in ("kernel", "eta", "h_mode", "h_tol", "gamma", "eos", "cs_iso", "viscosity",
+                     "balsara", "conductivity", "cfl", "cfl_force", "beta_sig", "precision")}
+    phys = Physics(dim=dim, periodic=tuple(snap.periodic), **base)
+    if physics:
+        phys = phys.with_overrides(**physics)
+    if units is None and snap.units is not None:
+        units = {k: snap.units[k] for k in ("mass", "length", "time")}
+    if not (isinstance(n_outputs, int) and n_outputs >= 1):
+        raise ConfigError(f"n_outputs must be an integer >= 1, got {n_outputs!r}")
+    return Scene(name=name or path.stem, params={"ics": str(path), "t_end": float(t_end)},
+                 physics=phys, particles=particles_from_snapshot(snap),
+                 box=snap.box_size[:dim], t_end=t_end,
+                 output_times=list(np.linspace(0.0, t_end, n_outputs + 1)),
+                 description=f"initial conditions from {path.name}",
+                 units=resolve_units(units))
+
+
+#: SWIFT's kernel support over its h (Dehnen & Aly 2012, MNRAS 425, 1068,
+#: Table 1: H/h for h = twice the kernel's standard deviation) by kernel, dim.
+_SWIFT_GAMMA = {
+    "cubic": {1: 1.732051, 2: 1.778002, 3: 1.825742},
+    "quartic": {1: 1.936492, 2: 1.977173, 3: 2.018932},
+    "quintic": {1: 2.121321, 2: 2.158131, 3: 2.195775},
+    "wendland_c2": {1: 1.620185, 2: 1.897367, 3: 1.936492},
+    "wendland_c4": {1: 1.936492, 2: 2.171239, 3: 2.207940},
+    "wendland_c6": {1: 2.207940, 2: 2.415230, 3: 2.449490},
+}
+_SWIFT_KERNEL = {"cubic": "cubic-spline", "quartic": "quartic-spline",
+                 "quintic": "quintic-spline", "wendland_c2": "wendland-C2",
+                 "wendland_c4": "wendland-C4", "wendland_c6": "wendland-C6"}
+
+
+def write_ics(scene, path) -> tuple[Path, Path]:
+    """Write `scene`'s initial conditions for SWIFT, and a SWIFT parameter file.
+
+    ``path`` gets the particles in SWIFT's initial-conditions form
+    (`io.write_ics`: singular dataset names, ``/Units``, 3-column vectors);
+    ``path`` with suffix ``.yml`` gets a SWIFT parameter file with the same
+    unit system, end time, output times, CFL factor, kernel support (SWIFT's
+    ``resolution_eta``) and periodicity. What SWIFT fixes at compile time
+    (dimension, kernel, adiabatic index, viscosity scheme) is listed in the
+    file's comments as ``./configure`` options. Frozen boundary particles are
+    written as ordinary gas: SWIFT has no such boundary.
+
+    Returns
+    -------
+    (Path, Path)
+        The HDF5 file and the parameter file.
+    """
+    path = Path(path)
+    p = scene.particles
+    dim = scene.physics.dim
+    x = np.asarray(p.x, dtype=np.float64).reshape(p.n, dim)
+    fields = {"Coordinates": x,
+              "Velocities": np.asarray(p.v, dtype=np.float64).reshape(p.n, dim),
+              "Masses": np.asarray(p.m, dtype=np.float64),
+              "SmoothingLengths": np.asarray(p.h, dtype=np.float64),
+              "InternalEnergies": np.asarray(p.u, dtype=np.float64),
+              "ParticleIDs": np.asarray(p.ids if p.ids is not None else np.arange(p.n),
+                                        dtype=np.int64) + 1}
+    if p.rho is not None:
+        fields["Densities"] = np.asarray(p.rho, dtype=np.float64)
+    units = getattr(scene, "units", None)
+    periodic = tuple(scene.physics.periodic[:dim])
+    snap = io.Snapshot(time=0.0, dim=dim, box_size=scene.box, periodic=periodic,
+                       fields=fields, units=units.snapshot_units() if units else None)
+    io.write_ics(path, snap, code_version=__version__)
+    phys = scene.physics
+    from .kernels import kernel_spec
+    spec = kernel_spec(phys.kernel)
+    gamma_k = _SWIFT_GAMMA.get(spec.name, {}).get(dim)
+    u = units.describe() if units is not None else {"mass_g": 1.0, "length_cm": 1.0,
+                                                    "time_s": 1.0, "name": "code"}
+    times = scene.output_times
+    dt_out = (times[-1] - times[0]) / max(len(times) - 1, 1)
+    lines = [
+        f"# SWIFT parameter file for the {scene.name} scene, written by taichi_sph {__version__}",
+        f"# with its initial conditions {path.name}. Run with, e.g.,",
+        f"#   swift --hydro --threads=16 {path.with_suffix('.yml').name}",
+        "# SWIFT fixes these at compile time; configure it to match this scene:",
+        f"#   --with-hydro-dimension={dim}  --with-kernel={_SWIFT_KERNEL.get(spec.name, '?')}"
+        f"  --with-adiabatic-index=<{phys.gamma:g}: SWIFT offers 5/3, 7/5, 4/3, 2>",
+        f"#   --with-hydro=<scheme; this run uses viscosity={phys.viscosity}>",
+        "MetaData:",
+        f"  run_name: {scene.name}",
+        "InternalUnitSystem:",
+        f"  UnitMass_in_cgs: {u['mass_g']!r}",
+        f"  UnitLength_in_cgs: {u['length_cm']!r}",
+        f"  UnitVelocity_in_cgs: {u['length_cm'] / u['time_s']!r}",
+        "  UnitCurrent_in_cgs: 1.0",
+        "  UnitTemp_in_cgs: 1.0",
+        "TimeIntegration:",
+        "  time_begin: 0.0",
+        f"  time_end: {float(scene.t_end)!r}",
+        f"  dt_min: {1e-12 * float(scene.t_end)!r}",
+        f"  dt_max: {float(dt_out)!r}",
+        "Snapshots:",
+        f"  basename: {scene.name}",
+        "  time_first: 0.0",
+        f"  delta_time: {float(dt_out)!r}",
+        "Statistics:",
+        f"  delta_time: {float(dt_out) / 10!r}",
+        "SPH:",
+    ]
+    if gamma_k is not None:
+        eta_swift = spec.zeta * phys.eta_value / gamma_k
+        lines.append(f"  resolution_eta: {eta_swift:.6g}   # same kernel support as this run "
+                     f"({spec.zeta:g} x {phys.eta_value:g} (m/rho)^(1/d))")
+    else:
+        lines.append("  resolution_eta: 1.2348   # SWIFT's default; no equivalent of the "
+                     f"{spec.name} kernel")
+    lines += [
+        f"  CFL_condition: {float(phys.cfl)!r}",
+        "InitialConditions:",
+        f"  file_name: ./{path.name}",
+        f"  periodic: {int(all(periodic))}",
+    ]
+    if any(periodic) and not all(periodic):
+        lines.append("  # this scene is periodic on some axes only; SWIFT is periodic on all "
+                     "or none")
+    yml = path.with_suffix(".yml")
+    yml.write_text("\n".join(lines) + "\n")
+    return path, yml
 
 
 def _conservation(first: dict, last: dict) -> dict:
@@ -160,18 +339,61 @@ def _jsonable(o):
     return str(o)
 
 
+def write_run_params(scene, out_dir, scene_ref: str | None = None) -> Path:
+    """Write ``out_dir/params.toml``: every parameter of `scene`, its unit system and
+    the arch / precision of the running Taichi runtime, so that
+    ``taichi-sph run --params out_dir/params.toml`` repeats the run."""
+    from .paramfile import resolved_params, write_params
+    rt = current()
+    run_table = {k: rt[k] for k in ("arch", "precision") if k in rt}
+    if scene.physics.precision:
+        run_table["precision"] = scene.physics.precision
+    header = (f"Parameters of a taichi_sph {__version__} run of {scene.name}.\n"
+              "Repeat it with: taichi-sph run --params THIS_FILE [--out DIR]")
+    return write_params(Path(out_dir) / "params.toml", scene_ref or scene.name,
+                        resolved_params(scene), run_table, header)
+
+
 def run(scene, out_dir=None, *, progress: bool | None = None, figure: bool = False,
         resume: bool = False, diag_every: int = 20, max_steps: int | None = None,
-        search: str = "grid", on_step=None) -> RunResult:
-    """Run `scene` to its t_end.
+        search: str = "grid", on_step=None, scene_ref: str | None = None) -> RunResult:
+    """Run `scene` (a `Scene`, see `taichi_sph.build_scene`) to its t_end.
 
-    out_dir: where snapshot_NNNN.hdf5 and run.json go (None: write nothing).
-    resume: continue from the newest snapshot in out_dir.
-    diag_every: steps between conservation samples.  on_step(sim): called after each step.
+    Parameters
+    ----------
+    scene : Scene
+        The initial value problem, in code units (``scene.units`` says what they are).
+    out_dir : path-like, optional
+        Where ``snapshot_NNNN.hdf5`` (one per output time), ``run.json`` and
+        ``params.toml`` go; None writes nothing.
+    progress : bool, optional
+        Show a one-line progress bar on stderr (default: only on a terminal).
+    figure : bool
+        Write the scene's figure at the end.
+    resume : bool
+        Continue from the newest snapshot in out_dir.
+    diag_every : int
+        Steps between conservation samples.
+    max_steps : int, optional
+        Stop after this many steps (a partial run; no final snapshot).
+    on_step : callable, optional
+        ``on_step(sim)``, called after each step with the `Simulation`.
+    scene_ref : str, optional
+        How ``params.toml`` names the scene (default ``scene.name``; the CLI passes
+        a script path here).
+
+    Returns
+    -------
+    RunResult
+        ``.sim`` (the `Simulation`: ``sim.arrays()`` gives every particle field as
+        numpy, sorted by particle ID, shapes [N] or [N, dim], code units),
+        ``.record`` (what run.json holds) and ``.out_dir``.
     """
     out = Path(out_dir) if out_dir is not None else None
     if out is not None and not resume:
         out.mkdir(parents=True, exist_ok=True)
+    if out is not None and out.is_dir():
+        write_run_params(scene, out, scene_ref)
     particles, t0, step0, k0 = scene.particles, 0.0, 0, 0
     if resume:
         snaps = io.list_snapshots(out) if out is not None and out.is_dir() else []
@@ -237,6 +459,8 @@ def run(scene, out_dir=None, *, progress: bool | None = None, figure: bool = Fal
         "scene": scene.name, "description": scene.description, "params": scene.params,
         "physics": sim.physics.describe(), "scheme": sim.scheme(),
         "code": {"name": "taichi_sph", "version": __version__},
+        "units": (scene.units.describe() if getattr(scene, "units", None) is not None
+                  else {"name": "code", "mass_g": 1.0, "length_cm": 1.0, "time_s": 1.0}),
         "arch": rt.get("arch", "unknown"), "precision": sim.precision,
         "machine": {"node": platform.node(), "processor": platform.processor()
                     or platform.machine(), "cpus": os.cpu_count()},

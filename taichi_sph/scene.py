@@ -33,7 +33,10 @@ class Scene:
     exact(x [n, dim], t) -> {"rho", "v" (x-component or radial), "P", "u"} arrays,
     region(x) -> bool mask where L1 errors are measured;
     metrics(arrays, t, scene) -> dict of extra scene metrics;
-    figure(arrays, t, scene, path) writes the scene's figure.
+    figure(arrays, t, scene, path) writes the scene's figure;
+    units: what the code units are (`taichi_sph.units`: None = code units, a preset
+    name "cgs" | "si" | "astro", a {"mass", "length", "time"} dict of cgs values, or a
+    `UnitSystem`); the run parameter `units` overrides it.
     """
 
     name: str
@@ -48,6 +51,7 @@ class Scene:
     metrics: Callable | None = None
     figure: Callable | None = None
     description: str = ""
+    units: Any = None
 
     def __post_init__(self):
         if not (isinstance(self.t_end, (int, float)) and self.t_end > 0):
@@ -134,6 +138,7 @@ def build_scene(fn_or_name, overrides: dict[str, Any] | None = None) -> Scene:
     naming the valid ones."""
     fn = load_scene_function(fn_or_name) if isinstance(fn_or_name, str) else fn_or_name
     overrides = dict(overrides or {})
+    units = overrides.pop("units", None)      # a run parameter of every scene
     kw = {}
     for key in list(overrides):
         if key in fn.params:
@@ -148,6 +153,10 @@ def build_scene(fn_or_name, overrides: dict[str, Any] | None = None) -> Scene:
                 **sc.physics.conductivity_params}
     sc.params = {**{k: p.default for k, p in fn.params.items()}, **kw,
                  **{k: resolved[k] for k in overrides if k in resolved}}
+    from .units import resolve_units
+    sc.units = resolve_units(units if units is not None else sc.units)
+    if sc.units.name != "custom":          # a preset: recorded like any parameter
+        sc.params["units"] = sc.units.name
     if not sc.description:
         sc.description = summary_line(fn)
     return sc

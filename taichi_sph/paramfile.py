@@ -1,0 +1,164 @@
+"""Parameter files: a run's parameters as TOML, read by `--params FILE`.
+
+Every run writes ``DIR/params.toml`` with its fully resolved parameters --
+every scene keyword, every engine tunable and model tunable, the unit system,
+and the arch and precision it ran with -- so that
+
+    taichi-sph run --params DIR/params.toml --out OTHER
+
+repeats it exactly. The form (hand-written files may give any subset)::
+
+    scene = "sod"              # scene name or path to a scene script
+    n = 400                    # scene keywords and physics tunables, as --set takes them
+    viscosity = "m97"
+    units = "code"             # or "cgs" | "si" | "astro", or {mass = ..., length = ..., time = ...}
+
+    [run]                      # optional
+    arch = "cpu"
+    precision = "f64"
+
+Values are TOML booleans, integers, floats and strings; ``--set KEY=VALUE``
+on the command line overrides the file, and ``--arch`` / ``--precision``
+override its ``[run]`` table.
+"""
+from __future__ import annotations
+
+import json
+import math
+import os
+import sys
+from pathlib import Path
+from typing import Any
+
+from .config import ConfigError
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover - Python 3.10
+    import tomli as tomllib
+
+RUN_KEYS = ("arch", "precision")
+
+
+def read_params(path: os.PathLike | str) -> tuple[str | None, dict[str, Any], dict[str, str]]:
+    """Read a parameter file.
+
+    Returns
+    -------
+    (scene, params, run)
+        The ``scene`` entry (None when the file has none), the parameters
+        (scene keywords, physics tunables, ``units``) and the ``[run]``
+        table (``arch``, ``precision``).
+
+    Raises
+    ------
+    ConfigError
+        If the file is missing or not valid TOML, or holds a value or a table
+        that is not a parameter; the message names the file and the key.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise ConfigError(f"parameter file {path} does not exist")
+    try:
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
+        raise ConfigError(f"parameter file {path} is not valid TOML: {err}") from None
+    scene = data.pop("scene", None)
+    if scene is not None and not isinstance(scene, str):
+        raise ConfigError(f"{path}: scene must be a string (a scene name or script path), "
+                          f"got {scene!r}")
+    run = data.pop("run", {})
+    if not isinstance(run, dict):
+        raise ConfigError(f"{path}: run must be a table ([run]) with keys "
+                          f"{', '.join(RUN_KEYS)}")
+    unknown = sorted(set(run) - set(RUN_KEYS))
+    if unknown:
+        raise ConfigError(f"{path}: unknown key(s) {', '.join(unknown)} in [run]; valid: "
+                          f"{', '.join(RUN_KEYS)}")
+    for key, value in run.items():
+        if not isinstance(value, str):
+            raise ConfigError(f"{path}: [run] {key} must be a string, got {value!r}")
+    params = {}
+    for key, value in data.items():
+        if key == "units" and isinstance(value, dict):
+            params[key] = dict(value)
+        elif isinstance(value, (bool, int, float, str)):
+            params[key] = value
+        else:
+            kind = "a table" if isinstance(value, dict) else type(value).__name__
+            raise ConfigError(f"{path}: parameter {key} is {kind}; parameters are booleans, "
+                              "numbers or strings (tables: [run] only)")
+    if scene is not None and scene.endswith(".py") and not Path(scene).is_absolute():
+        # a script path is relative to the parameter file
+        candidate = path.parent / scene
+        if candidate.exists():
+            scene = str(candidate)
+    return scene, params, dict(run)
+
+
+def _value(value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, float):
+        if math.isnan(value):
+            return "nan"
+        if math.isinf(value):
+            return "inf" if value > 0 else "-inf"
+        return repr(value)                      # shortest round-trip form
+    if isinstance(value, str):
+        return json.dumps(value)                # a valid TOML basic string
+    if isinstance(value, dict):
+        return "{ " + ", ".join(f"{k} = {_value(v)}" for k, v in value.items()) + " }"
+    raise TypeError(f"cannot write {type(value).__name__} {value!r} to a parameter file")
+
+
+def _key(key: str) -> str:
+    bare = key and all(c.isalnum() or c in "_-" for c in key)
+    return key if bare else json.dumps(key)
+
+
+def format_params(scene: str, params: dict[str, Any], run: dict[str, str] | None = None,
+                  header: str = "") -> str:
+    """The TOML text of a parameter file (the inverse of :func:`read_params`)."""
+    lines = [f"# {line}" if line else "#" for line in header.splitlines()]
+    lines.append(f"scene = {_value(str(scene))}")
+    for key, value in params.items():
+        if isinstance(value, (bool, int, float, str)) or (key == "units"
+                                                         and isinstance(value, dict)):
+            lines.append(f"{_key(key)} = {_value(value)}")
+    if run:
+        lines += ["", "[run]"] + [f"{_key(k)} = {_value(v)}" for k, v in run.items()]
+    return "\n".join(lines) + "\n"
+
+
+def write_params(path: os.PathLike | str, scene: str, params: dict[str, Any],
+                 run: dict[str, str] | None = None, header: str = "") -> Path:
+    """Write a parameter file atomically (temporary name, then rename)."""
+    path = Path(path)
+    text = format_params(scene, params, run, header)
+    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+    tmp.write_text(text, encoding="utf-8")
+    os.replace(tmp, path)
+    return path
+
+
+def resolved_params(scene) -> dict[str, Any]:
+    """Every parameter of a built `Scene`: its keywords (``scene.params``), then
+    every engine and model tunable of its `Physics`, then its unit system."""
+    from .physics import PHYSICS_PARAMS
+    out = {k: v for k, v in scene.params.items() if k != "units"}
+    phys = scene.physics
+    for key in PHYSICS_PARAMS:
+        out.setdefault(key, getattr(phys, key))
+    if "eta" in out:        # 0 (the kernel's default), not the value it resolved to
+        out["eta"] = phys.eta
+    for key, value in {**phys.viscosity_params, **phys.conductivity_params}.items():
+        out.setdefault(key, value)
+    units = getattr(scene, "units", None)
+    if units is not None and getattr(units, "name", "code") != "custom":
+        out["units"] = units.name
+    elif units is not None:
+        out["units"] = {"mass": units.mass, "length": units.length, "time": units.time}
+    return out
