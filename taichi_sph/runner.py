@@ -245,7 +245,7 @@ def write_ics(scene, path) -> tuple[Path, Path]:
         f"  dt_min: {1e-12 * float(scene.t_end)!r}",
         f"  dt_max: {float(dt_out)!r}",
         "Snapshots:",
-        f"  basename: {scene.name}",
+        "  basename: snapshot     # snapshot_NNNN.hdf5, the names taichi-sph render reads",
         "  time_first: 0.0",
         f"  delta_time: {float(dt_out)!r}",
         "Statistics:",
