@@ -198,6 +198,9 @@ def write_ics(scene, path) -> tuple[Path, Path]:
         The HDF5 file and the parameter file.
     """
     path = Path(path)
+    if path.suffix.lower() in (".yml", ".yaml"):
+        raise ConfigError(f"--write-ics {path}: name the HDF5 file (e.g. {path.stem}.hdf5); "
+                          "the SWIFT parameter file goes beside it with suffix .yml")
     p = scene.particles
     dim = scene.physics.dim
     x = np.asarray(p.x, dtype=np.float64).reshape(p.n, dim)

@@ -5,7 +5,7 @@ import pytest
 from taichi_sph import io
 from taichi_sph.cli import main
 from taichi_sph.config import ConfigError
-from taichi_sph.paramfile import format_params, read_params, write_params
+from taichi_sph.paramfile import read_params, write_params
 from taichi_sph.units import PARSEC, SOLAR_MASS, UnitSystem, resolve_units
 
 
@@ -43,6 +43,7 @@ def test_bad_parameter_files_are_clear_errors(tmp_path, text, needle):
     (["run", "sod", "--set", "units=parsec"], "units='parsec' is not valid; choose one of: "
                                               "code, cgs, si, astro"),
     (["run", "--params", "{dir}/p.toml"], "unknown parameter(s) nosuchkey"),
+    (["run", "sod", "--write-ics", "{dir}/ics.yml"], "name the HDF5 file (e.g. ics.hdf5)"),
 ])
 def test_cli_parameter_errors_exit_2(tmp_path, capsys, args, needle):
     (tmp_path / "p.toml").write_text('scene = "sod"\nnosuchkey = 1\n')

@@ -1,7 +1,6 @@
 """The field's readers on real runs: yt (SWIFT frontend) and swiftsimio open 1D/2D/3D
 snapshots, their slices and projections of density and AV heating agree with our particle
 data, and physical units come out right."""
-import warnings
 
 import h5py
 import numpy as np
@@ -88,7 +87,7 @@ def shepard_cubic(snap, field, points):
 
 
 @needs_yt
-@pytest.mark.parametrize("dim", [2, 3])
+@pytest.mark.parametrize("dim", [1, 2, 3])
 def test_yt_slices_of_density_and_av_heating_match_our_particles(snaps, dim):
     path, snap = snaps[dim]
     ds = io.yt_load(path)
@@ -96,11 +95,19 @@ def test_yt_slices_of_density_and_av_heating_match_our_particles(snaps, dim):
     assert float(ds.current_time.to("s")) == pytest.approx(snap.time * cgs_factor(snap, 0, 0, 1))
     zc = 0.5 if dim == 3 else 0.0
     res = 10
-    frb = ds.slice(2, zc).to_frb(width=ds.domain_width[0], resolution=res,
-                                 center=[0.5 * float(ds.domain_width[0].to("code_length")),
-                                         0.5 * float(ds.domain_width[1].to("code_length")), zc])
+    lx, ly = snap.box_size[0], snap.box_size[1]
     px = (np.arange(res) + 0.5) / res
-    X, Y = np.meshgrid(px * snap.box_size[0], px * snap.box_size[1], indexing="xy")
+    if dim == 1:             # one row of pixels along the line y = z = 0
+        shape = (1, res)
+        frb = ds.slice(2, 0.0).to_frb(width=(lx, "code_length"), resolution=(res, 1),
+                                      height=(1e-3 * lx, "code_length"),
+                                      center=[0.5 * lx, 0.0, 0.0])
+        X, Y = px[None, :] * lx, np.zeros(shape)
+    else:
+        shape = (res, res)
+        frb = ds.slice(2, zc).to_frb(width=(lx, "code_length"), resolution=res,
+                                     center=[0.5 * lx, 0.5 * ly, zc])
+        X, Y = np.meshgrid(px * lx, px * ly, indexing="xy")
     pts = np.column_stack([X.ravel(), Y.ravel(), np.full(X.size, zc)])
     # yt attaches units to the fields it knows (density: in cgs from /Units); others,
     # like the AV heating rate, come as the numbers stored (code units)
@@ -110,8 +117,10 @@ def test_yt_slices_of_density_and_av_heating_match_our_particles(snaps, dim):
             (("PartType0", "ViscousHeatingRates"), snap.fields["ViscousHeatingRates"], 1.0,
              "dimensionless")):
         img = np.asarray(frb[field].to(unit))
-        ref = shepard_cubic(snap, ours, pts).reshape(res, res) * factor
+        ref = shepard_cubic(snap, ours, pts).reshape(shape) * factor
         np.testing.assert_allclose(img, ref, rtol=0, atol=1e-9 * np.abs(ref).max())
+    if dim == 1:
+        return
     # where the blast has not arrived the slice is the ambient density, in physical units
     corner = np.asarray(frb["gas", "density"].to("g/cm**3"))[0, 0]
     assert corner == pytest.approx(1.0 * cgs_factor(snap, 1, -3, 0), rel=2e-2)
