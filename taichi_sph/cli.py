@@ -78,7 +78,8 @@ def _cmd_run(args) -> int:
                  if not k.startswith("Physics:") and k != "InitialConditions:periodic"}
         sets = {**saved, **sets}
     if name is None:
-        raise ConfigError("run needs a SCENE (or --resume DIR)")
+        raise ConfigError("run needs a SCENE (or --resume DIR, or --params FILE with a "
+                          "scene entry)")
     scene = build_scene(name, sets)
     if args.write_ics:
         from .runner import write_ics
