@@ -43,8 +43,12 @@ PROBLEMS = {
 # metrics compared by magnitude
 ABS = {"shock_radius_mass_err", "shock_radius_peak_err", "rho_post_err"}
 
-TUNE_GRID = [{"alpha_max": a, "alpha_noise": f, "pairing": p}
-             for a in (1.0, 2.0) for f in (0.0, 0.3, 1.0) for p in ("max", "mean")]
+# round 1: the Monaghan (1997) signal form; round 2: the MG83 mu form (beta mu^2 at
+# constant beta), added after round 1 showed the signal form ringing behind shocks
+TUNE_GRID = ([{"form": "signal", "alpha_max": a, "alpha_noise": f, "pairing": p}
+              for a in (1.0, 2.0) for f in (0.0, 0.3, 1.0) for p in ("max", "mean")]
+             + [{"form": "mu", "alpha_max": a, "alpha_noise": f, "pairing": "max"}
+                for a in (1.0, 2.0) for f in (0.3, 1.0)])
 TUNE_PROBLEMS = {"sod200": ("sod", {"n": 200}), "thesis100": ("shock_tube_thesis", {"n": 100})}
 
 

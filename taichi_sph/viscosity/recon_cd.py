@@ -42,7 +42,7 @@ limiters), so momentum and energy stay conserved pair by pair.
 import taichi as ti
 
 from ..config import Param
-from ._forms import Reconstruction, signal_form
+from ._forms import Reconstruction, mu_form, signal_form
 from .cd10 import CullenDehnen2010
 
 
@@ -62,6 +62,10 @@ class ReconstructedCD(Reconstruction, CullenDehnen2010):
         "limiter": Param("minmod", "slope limiter Phi(A_ab)", choices=("van_leer", "minmod")),
         "eta_damping": Param(True, "close-pair factor of MAGMA2 eq. 23 on Phi_ab"),
         "pairing": Param("max", "alpha_ab from alpha_a, alpha_b", choices=("max", "mean")),
+        "form": Param("mu", "pair form: mu (MG83, beta mu^2 at constant beta) or signal "
+                            "(Monaghan 1997, beta term scaled by alpha)",
+                      choices=("mu", "signal")),
+        "eps": Param(0.01, "singularity guard eps in r^2 + eps h^2 (mu form)", lo=1e-6, hi=1.0),
     }
 
     def allocate(self) -> None:
@@ -78,7 +82,14 @@ class ReconstructedCD(Reconstruction, CullenDehnen2010):
         if ti.static(self.opt_pairing == "max"):
             alpha_ab = ti.max(a_i, a_j)
         alpha_ab = ti.max(alpha_ab, self.alpha_noise[None] * (1.0 - phi))
-        return signal_form(self.s, i, j, w, alpha_ab, self.beta[None])
+        pi_ab = 0.0 * w
+        vsig = self.s.c[i] + self.s.c[j]
+        if ti.static(self.opt_form == "signal"):
+            pi_ab, vsig = signal_form(self.s, i, j, w, alpha_ab, self.beta[None])
+        elif w < 0.0:
+            pi_ab, vsig = mu_form(self.s, i, j, w * r, r, alpha_ab, self.beta[None],
+                                  self.eps[None])
+        return pi_ab, vsig
 
 
 MODEL = ReconstructedCD
