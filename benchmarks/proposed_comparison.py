@@ -48,7 +48,15 @@ ABS = {"shock_radius_mass_err", "shock_radius_peak_err", "rho_post_err"}
 TUNE_GRID = ([{"form": "signal", "alpha_max": a, "alpha_noise": f, "pairing": p}
               for a in (1.0, 2.0) for f in (0.0, 0.3, 1.0) for p in ("max", "mean")]
              + [{"form": "mu", "alpha_max": a, "alpha_noise": f, "pairing": "max"}
-                for a in (1.0, 2.0) for f in (0.3, 1.0)])
+                for a in (1.0, 2.0) for f in (0.3, 1.0)]
+             # round 3: an alpha floor under the switch (the reconstruction keeps it out of
+             # linear flows); alpha_min = alpha_max = 1 is rosswog15 in the mu form
+             + [{"form": "mu", "alpha_max": 2.0, "alpha_noise": 1.0, "pairing": "max",
+                 "alpha_min": m} for m in (0.1, 0.3, 1.0)]
+             + [{"form": "mu", "alpha_max": 1.0, "alpha_noise": 1.0, "pairing": "max",
+                 "alpha_min": 1.0}])
+# published references shown beside the grid (not part of the choice)
+TUNE_REFERENCES = [("rosswog15", {"limiter": "minmod"}), ("cd10", {})]
 TUNE_PROBLEMS = {"sod200": ("sod", {"n": 200}), "thesis100": ("shock_tube_thesis", {"n": 100})}
 
 
@@ -120,6 +128,9 @@ def tune(path):
     cases = []
     for prob, (scene, ov) in TUNE_PROBLEMS.items():
         cases.append((f"{prob}|mg83", scene, {**ov, "viscosity": "mg83"}))
+        for model, extra in TUNE_REFERENCES:
+            cases.append((f"{prob}|{label(model, extra)}", scene,
+                          {**ov, "viscosity": model, **extra}))
         for g in TUNE_GRID:
             cases.append((f"{prob}|{label('recon_cd', g)}", scene,
                           {**ov, "viscosity": "recon_cd", **g}))
@@ -127,8 +138,8 @@ def tune(path):
     lines = ["| setting | " + " | ".join(f"{p} L1(ρ) | {p} osc" for p in TUNE_PROBLEMS)
              + " | tuning score |", "|---" * (2 * len(TUNE_PROBLEMS) + 2) + "|"]
     best = None
-    for g in TUNE_GRID:
-        lab = label("recon_cd", g)
+    refs = [label(m, e) for m, e in TUNE_REFERENCES]
+    for lab in [label("recon_cd", g) for g in TUNE_GRID] + refs:
         total, cells = 0.0, []
         for prob in TUNE_PROBLEMS:
             base = rows[f"{prob}|mg83"]["metrics"]
@@ -137,9 +148,10 @@ def tune(path):
             total += l1 / base["L1_rho"] + osc / base["postshock_osc"]
             cells += [f"{l1:.3g}", f"{osc:.3g}"]
         lines.append(f"| {lab} | " + " | ".join(cells) + f" | {total:.3f} |")
-        if best is None or total < best[0]:
+        if lab.startswith("recon_cd") and (best is None or total < best[0]):
             best = (total, lab)
-    text = "\n".join(lines) + f"\n\nBest: {best[1]} (score {best[0]:.3f}; mg83 scores 2).\n"
+    text = ("\n".join(lines) + f"\n\nBest: {best[1]} (score {best[0]:.3f}; mg83 scores "
+            f"{2 * len(TUNE_PROBLEMS)}).\n")
     print(text)
     return text
 

@@ -7,9 +7,11 @@ x = 0.69 at t = 0.028 (P peaks at 1320 there in this scene at n = 1000), and by
 t = 0.038 leave a thin dense shell between x ~ 0.76 and 0.80 (peak rho ~ 6 in
 converged grid solutions).  There is no closed form, so the metrics are
 rho_peak (the densest particle) and x_peak (its position, gas coordinates with
-the left wall at 0), to be compared with a finer run of the same scene
-(n = 1000, mirror walls: rho_peak 6.92 at x = 0.765, the overshoot sitting on
-the contact at the shell's left edge).
+the left wall at 0), and at t = 0.038 the L1 errors L1_rho_ref, L1_v_ref,
+L1_P_ref against a converged profile shipped in data/woodward_colella_reference.csv
+(this scene at n = 2000, mirror walls; `tools/make_wc_reference.py`).
+n = 1000, mirror walls: rho_peak 6.92 at x = 0.765, the overshoot sitting on
+the contact at the shell's left edge.
 
 Reflecting walls, `walls`:
   mirror  (default) the reflection made exact: the periodic box [0, 2] holds
@@ -22,6 +24,8 @@ Reflecting walls, `walls`:
           gas pressure as the blasts expand, so the walls push with their
           initial pressure for the whole run.
 """
+from pathlib import Path
+
 import numpy as np
 
 from taichi_sph.engine import Particles
@@ -38,6 +42,28 @@ WALLS = ("mirror", "frozen")
 def wc_pressure(x):
     """Initial pressure at gas coordinate x in [0, 1]."""
     return np.where(x < 0.1, P_LEFT, np.where(x > 0.9, P_RIGHT, P_MID))
+
+
+REFERENCE = Path(__file__).with_name("data") / "woodward_colella_reference.csv"
+REFERENCE_TIME = 0.038
+
+
+def reference():
+    """The shipped converged profile at t = 0.038 (x, rho, v, P, u columns of
+    an n = 2000 run, `tools/make_wc_reference.py`), or None if it is missing."""
+    if not REFERENCE.exists():
+        return None
+    data = np.loadtxt(REFERENCE, delimiter=",")
+    return {k: data[:, i] for i, k in enumerate(("x", "rho", "v", "P", "u"))}
+
+
+def reference_l1(gas_arrays, ref) -> dict:
+    """L1_rho_ref, L1_v_ref, L1_P_ref: mean |q - q_ref(x)| over the gas
+    particles, q_ref linearly interpolated in x from the reference profile."""
+    x = gas_arrays["x"][:, 0]
+    ours = {"rho": gas_arrays["rho"], "v": gas_arrays["v"][:, 0], "P": gas_arrays["P"]}
+    return {f"L1_{k}_ref": float(np.mean(np.abs(q - np.interp(x, ref["x"], ref[k]))))
+            for k, q in ours.items()}
 
 
 @scene(n=dict(lo=50, hi=10_000_000, doc="particles per unit length of gas"),
@@ -90,7 +116,11 @@ def woodward_colella(n: int = 1000, viscosity: str = "mg83", t_end: float = 0.03
     def metrics(arrays, t, sc):
         g = gas(arrays)
         k = int(np.argmax(g["rho"]))
-        return {"rho_peak": float(g["rho"][k]), "x_peak": float(g["x"][k, 0])}
+        out = {"rho_peak": float(g["rho"][k]), "x_peak": float(g["x"][k, 0])}
+        ref = reference()
+        if ref is not None and abs(t - REFERENCE_TIME) < 1e-9:
+            out.update(reference_l1(g, ref))
+        return out
 
     def figure(arrays, t, sc, path):
         from taichi_sph.figures import profile_figure

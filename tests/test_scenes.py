@@ -193,3 +193,18 @@ def test_woodward_colella_mirror_walls(ti_cpu):
     order, image = np.argsort(x), np.argsort(2.0 - x)
     assert np.allclose(rho[order], rho[image], rtol=1e-6)
     assert abs(res.record["conservation"]["energy_rel"]) < 1e-4
+
+
+def test_woodward_colella_reference_profile():
+    """The shipped converged profile: the dense shell where converged solutions put
+    it, and the reference L1 metric measures distance from it."""
+    from taichi_sph.scenes import woodward_colella as wc
+    ref = wc.reference()
+    assert ref is not None and len(ref["x"]) >= 500
+    assert np.all(np.diff(ref["x"]) >= 0) and 0.0 <= ref["x"][0] and ref["x"][-1] <= 1.0
+    k = int(np.argmax(ref["rho"]))
+    assert 0.74 < ref["x"][k] < 0.82 and 5.0 < ref["rho"][k] < 8.0     # shell at ~0.77-0.80
+    same = {"x": ref["x"][:, None], "rho": ref["rho"], "v": ref["v"][:, None], "P": ref["P"]}
+    assert all(v == 0.0 for v in wc.reference_l1(same, ref).values())
+    off = {**same, "rho": ref["rho"] + 0.1}
+    assert wc.reference_l1(off, ref)["L1_rho_ref"] == pytest.approx(0.1)

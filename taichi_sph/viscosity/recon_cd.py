@@ -53,9 +53,12 @@ class ReconstructedCD(Reconstruction, CullenDehnen2010):
                "velocities, with a noise floor")
     reference = ("this code (docs/proposed.md), after Cullen & Dehnen 2010, MNRAS 408, 669 "
                  "and Rosswog 2020, MNRAS 498, 4230")
+    # defaults: the tuning of docs/proposed.md (Sod n = 200, thesis tube n = 100)
     params = {
         **CullenDehnen2010.params,
-        "alpha_noise": Param(0.1, "alpha floor where the reconstruction gives up "
+        "alpha_min": Param(1.0, "floor on alpha_a (tuned: 1; CD10 itself uses 0)",
+                           lo=0.0, hi=10.0),
+        "alpha_noise": Param(1.0, "alpha floor where the reconstruction gives up "
                                   "(times 1 - Phi_ab)", lo=0.0, hi=10.0),
         "eta_fold": Param(0.2, "width of the close-pair factor (CRKSPH eq. 51)",
                           lo=1e-3, hi=10.0),
