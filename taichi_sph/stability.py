@@ -1,0 +1,244 @@
+"""Stability checks for hard cases: run a scene and judge what the run did.
+
+`check(scene)` runs a built `Scene` to its end through `runner.run` and
+records, over the whole run,
+
+  finite        every x, v, rho, u, h finite at every step (the run guard stops
+                the run at the first step that breaks this or rho > 0, u >= 0)
+  rho_min,
+  u_min         smallest density and internal energy seen at any step
+  floor_hits    how often a density or energy floor was applied: the engine has
+                no floors (a bad value stops the run through the guard instead),
+                so this is 0 by construction and is reported as such
+  energy_drift  (E(t_end) - E(0)) / |E(0)|, E = kinetic + thermal, all particles
+  dt_ratio      smallest stable time step over the first one (the runner's
+                shortened steps that land on output times are not counted)
+  inside        every particle inside the box [0, L_k] on every axis, every step
+  pair_min      smallest r_ab / h_ab over all pairs (h_ab = (h_a + h_b) / 2,
+                minimum image on periodic axes), at every output time and at the
+                end: a pairing / clumping instability drives it towards 0
+
+and `passed` applies the stated bounds (`Bounds`).  The pair distance is
+computed exactly by brute force in blocks (O(N^2)), fine for the ~1e4 particles
+of the stability runs.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from .config import ConfigError
+from .guard import RunGuardError
+
+VISCOSITIES_FOR_SHOCKS = ("mg83", "m97", "mm97", "cd10", "rosswog15")
+
+
+@dataclass(frozen=True)
+class Bounds:
+    """What a stable run must satisfy."""
+
+    energy_drift: float = 1e-2      # |dE/E| at the end
+    dt_ratio: float = 1e-3          # smallest stable dt / first dt (a 1000-fold fall is a collapse)
+    pair_min: float = 0.05          # smallest r_ab / h_ab (lattices start at ~0.8 / eta)
+
+
+@dataclass
+class Result:
+    scene: str
+    params: dict
+    n_particles: int = 0
+    steps: int = 0
+    t: float = 0.0
+    t_end: float = 0.0
+    finite: bool = True
+    rho_min: float = np.inf
+    u_min: float = np.inf
+    floor_hits: int = 0
+    energy_drift: float = np.nan
+    dt_ratio: float = np.nan
+    inside: bool = True
+    pair_min: float = np.inf
+    error: str = ""
+    wall_s: float = 0.0
+    failures: list = field(default_factory=list)
+
+    @property
+    def passed(self) -> bool:
+        return not self.failures
+
+    def judge(self, b: Bounds) -> "Result":
+        f = []
+        if self.error:
+            f.append(self.error)
+        if not self.finite:
+            f.append("non-finite values")
+        if not self.rho_min > 0.0:
+            f.append(f"rho_min={self.rho_min:.3g} <= 0")
+        if not self.u_min >= 0.0:
+            f.append(f"u_min={self.u_min:.3g} < 0")
+        if self.floor_hits:
+            f.append(f"{self.floor_hits} floor hits")
+        if not abs(self.energy_drift) <= b.energy_drift:
+            f.append(f"|energy drift| {abs(self.energy_drift):.3g} > {b.energy_drift:g}")
+        if not self.dt_ratio >= b.dt_ratio:
+            f.append(f"dt_min/dt_0 {self.dt_ratio:.3g} < {b.dt_ratio:g}")
+        if not self.inside:
+            f.append("particles left the domain")
+        if not self.pair_min >= b.pair_min:
+            f.append(f"min pair distance / h {self.pair_min:.3g} < {b.pair_min:g}")
+        self.failures = f
+        return self
+
+    def row(self) -> dict:
+        d = asdict(self)
+        d["passed"] = self.passed
+        return d
+
+
+def min_pair_over_h(x: np.ndarray, h: np.ndarray, box, periodic, block: int = 1024) -> float:
+    """min over pairs a != b of |x_a - x_b| / ((h_a + h_b) / 2), exact (blocked O(N^2))."""
+    x = np.asarray(x, dtype=np.float64)
+    h = np.asarray(h, dtype=np.float64)
+    n, dim = x.shape
+    box = np.asarray(box, dtype=np.float64)[:dim]
+    per = np.array([bool(p) for p in tuple(periodic)[:dim]])
+    best = np.inf
+    for s in range(0, n, block):
+        d = x[s:s + block, None, :] - x[None, :, :]
+        if per.any():
+            d[..., per] -= box[per] * np.round(d[..., per] / box[per])
+        r = np.sqrt((d * d).sum(axis=-1))
+        q = r / (0.5 * (h[s:s + block, None] + h[None, :]))
+        rows = np.arange(s, min(s + block, n))
+        q[rows - s, rows] = np.inf
+        best = min(best, float(q.min()))
+    return best
+
+
+class _Probe:
+    """The runner's on_step hook: collects the per-step quantities."""
+
+    def __init__(self, res: Result, scene):
+        self.res = res
+        self.box = np.asarray(scene.box, dtype=np.float64)
+        self.periodic = scene.physics.periodic
+        self.outputs = list(scene.output_times)
+        self.dt_first = None
+        self.dt_min = np.inf
+
+    def sample(self, sim, pairs: bool) -> None:
+        r = self.res
+        s = sim.state
+        x, rho, u, h, v = (s.get(k) for k in ("x", "rho", "u", "h", "v"))
+        r.finite &= bool(np.all(np.isfinite(x)) and np.all(np.isfinite(v)) and
+                         np.all(np.isfinite(rho)) and np.all(np.isfinite(u)) and
+                         np.all(np.isfinite(h)))
+        r.rho_min = min(r.rho_min, float(np.min(rho)))
+        r.u_min = min(r.u_min, float(np.min(u)))
+        box = self.box[: sim.dim]
+        r.inside &= bool(np.all((x >= 0.0) & (x <= box)))
+        if pairs:
+            r.pair_min = min(r.pair_min, min_pair_over_h(x, h, box, self.periodic))
+
+    def __call__(self, sim) -> None:
+        if self.dt_first is None:
+            self.dt_first = sim.last_dt
+        self.dt_min = min(self.dt_min, sim.dt_next)
+        at_output = any(abs(sim.t - t) <= 1e-12 * max(1.0, abs(t)) for t in self.outputs)
+        self.sample(sim, pairs=at_output)
+        self.res.steps = sim.step_count
+        self.res.t = sim.t
+
+
+def check(scene, bounds: Bounds = Bounds(), max_steps: int | None = None) -> Result:
+    """Run `scene` (a built `Scene`) and judge it against `bounds`."""
+    from .runner import run
+    res = Result(scene=scene.name, params=dict(scene.params), t_end=scene.t_end,
+                 n_particles=scene.particles.n)
+    probe = _Probe(res, scene)
+    t0 = time.perf_counter()
+    sim = None
+    try:
+        out = run(scene, None, progress=False, max_steps=max_steps, on_step=probe)
+        sim = out.sim
+        rec = out.record
+        res.energy_drift = float(rec["conservation"]["energy_rel"])
+        res.dt_ratio = float(probe.dt_min / rec["dt_first"])
+        probe.sample(sim, pairs=sim.t < scene.t_end)    # t_end is an output time: done
+        if sim.t < scene.t_end * (1.0 - 1e-9):
+            res.error = f"stopped at t={sim.t:.4g} after {res.steps} steps (step cap)"
+    except RunGuardError as err:
+        res.finite = res.finite and "non-finite value" not in err.report["problems"]
+        res.inside = res.inside and "outside the domain" not in err.report["problems"]
+        for p in err.report["particles"]:
+            res.rho_min = min(res.rho_min, p["rho"])
+            res.u_min = min(res.u_min, p["u"])
+        res.error = str(err).split(" -- ")[0]
+        if probe.dt_first:
+            res.dt_ratio = float(probe.dt_min / probe.dt_first)
+    except FloatingPointError as err:
+        res.error = f"run failed: {err}"
+    finally:
+        res.wall_s = time.perf_counter() - t0
+        if sim is not None:
+            sim.close()
+    return res.judge(bounds)
+
+
+def check_case(name: str, overrides: dict, bounds: Bounds = Bounds(),
+               max_steps: int | None = None) -> Result:
+    """Build scene `name` with `overrides` and `check` it."""
+    from .scene import build_scene
+    try:
+        sc = build_scene(name, overrides)
+    except ConfigError as err:
+        res = Result(scene=name, params=dict(overrides), error=f"bad case: {err}")
+        return res.judge(bounds)
+    return check(sc, bounds, max_steps=max_steps)
+
+
+# The stability matrix: every hard case with every viscosity model meant for shocks.
+# Sizes are what `make stress` affords on a 2-core machine (about half an hour for all
+# 45 runs); (label, scene, overrides).
+STRESS_CASES = (
+    ("Leblanc 1D", "leblanc", dict(n=2000, t_end=1.0)),
+    ("Toro 123 1D", "toro123", dict(n=200)),
+    ("Woodward-Colella 1D", "woodward_colella", dict(n=200)),
+    ("Noh 2D", "noh", dict(dim=2, n=24)),
+    ("Noh 3D", "noh", dict(dim=3, n=10)),
+    ("Sedov 3D", "sedov", dict(dim=3, n=12)),
+    ("Colliding flows 2D Mach 10", "colliding_flows", dict(dim=2, n=40, rows=8, mach=10.0)),
+    ("Colliding flows 2D Mach 100", "colliding_flows", dict(dim=2, n=40, rows=8, mach=100.0)),
+    ("Kelvin-Helmholtz 2D", "kelvin_helmholtz", dict(n=24, t_end=1.0)),
+)
+
+
+def matrix(cases=STRESS_CASES, models=VISCOSITIES_FOR_SHOCKS):
+    """(label, scene, overrides with the model) for every case and model."""
+    return [(label, name, {**ov, "viscosity": model})
+            for label, name, ov in cases for model in models]
+
+
+def markdown_table(rows: list[dict], bounds: Bounds = Bounds()) -> str:
+    """The stability matrix as Markdown: one row per case and model."""
+    lines = [
+        f"Bounds: |energy drift| <= {bounds.energy_drift:g}, min dt / first dt >= "
+        f"{bounds.dt_ratio:g}, min pair distance / h >= {bounds.pair_min:g}; every step finite, "
+        "rho > 0, u >= 0, all particles inside the box. Floor hits: the engine has no density "
+        "or energy floors (the run guard stops a run instead), so the column is 0 by "
+        "construction.",
+        "",
+        "| case | model | result | energy drift | min dt / dt0 | floor hits | min pair dist / h "
+        "| N | steps | wall (s) | notes |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        notes = "; ".join(r["failures"]) if r["failures"] else ""
+        lines.append(
+            f"| {r['label']} | {r['params'].get('viscosity', '')} | "
+            f"{'pass' if r['passed'] else '**FAIL**'} | {r['energy_drift']:.2e} | "
+            f"{r['dt_ratio']:.3g} | {r['floor_hits']} | {r['pair_min']:.3g} | "
+            f"{r['n_particles']:,} | {r['steps']} | {r['wall_s']:.0f} | {notes} |")
+    return "\n".join(lines) + "\n"

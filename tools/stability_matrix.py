@@ -1,0 +1,68 @@
+"""The stability matrix: every hard case with every viscosity model meant for shocks.
+
+    python tools/stability_matrix.py [--out media/stability.md] [--from RESULTS.jsonl]
+                                     [--only LABEL] [--threads N]
+
+Runs `taichi_sph.stability.STRESS_CASES` x (mg83, m97, mm97, cd10, rosswog15) on the
+CPU in f64 and writes a Markdown table (pass / fail, energy drift, min dt over the
+first dt, floor hits, min pair distance over h).  With --from it only formats the
+results that `make stress`'s slow tests wrote (one JSON object per line), so the
+matrix runs once.  Exit code 1 if any case failed.
+"""
+import argparse
+import json
+import platform
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", default=str(ROOT / "media" / "stability.md"))
+    ap.add_argument("--from", dest="results", default=None,
+                    help="format these results (JSON lines) instead of running the cases")
+    ap.add_argument("--only", default=None, help="run only cases whose label contains this")
+    ap.add_argument("--threads", type=int, default=None)
+    args = ap.parse_args(argv)
+    from taichi_sph import stability
+    t0 = time.time()
+    if args.results:
+        rows = [json.loads(line) for line in Path(args.results).read_text().splitlines()
+                if line.strip()]
+        order = {(lab, json.dumps(ov, sort_keys=True)): k
+                 for k, (lab, _, ov) in enumerate(stability.matrix())}
+        rows.sort(key=lambda r: order.get((r["label"], json.dumps(r["overrides"],
+                                                                  sort_keys=True)), 1e9))
+    else:
+        from taichi_sph import runtime
+        runtime.init("cpu", "f64", threads=args.threads, offline_cache=True)
+        rows = []
+        for label, name, ov in stability.matrix():
+            if args.only and args.only not in label:
+                continue
+            res = stability.check_case(name, ov)
+            row = {**res.row(), "label": label, "overrides": ov}
+            rows.append(row)
+            print(f"{label:30s} {ov['viscosity']:10s} {'pass' if res.passed else 'FAIL':4s} "
+                  f"drift={res.energy_drift:.2e} dt={res.dt_ratio:.3g} "
+                  f"pair={res.pair_min:.3g} N={res.n_particles} steps={res.steps} "
+                  f"wall={res.wall_s:.0f}s {'; '.join(res.failures)}", flush=True)
+    sizes = "; ".join(f"{lab}: " + ", ".join(f"{k}={v}" for k, v in ov.items())
+                      for lab, _, ov in stability.STRESS_CASES)
+    head = (f"# Stability matrix\n\nCPU, f64, cubic kernel, model defaults; machine: "
+            f"{platform.machine()}, {__import__('os').cpu_count()} cores (shared). "
+            f"Sizes: {sizes}.\n\n")
+    text = head + stability.markdown_table(rows)
+    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+    Path(args.out).write_text(text)
+    n_fail = sum(not r["passed"] for r in rows)
+    print(f"{len(rows)} cases, {n_fail} failed, {time.time() - t0:.0f} s -> {args.out}")
+    return 1 if n_fail else 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
