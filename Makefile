@@ -25,8 +25,12 @@ demo: setup
 test: setup
 	$(PY) -m pytest -q -m "not slow" --durations=15
 
+# the slow tests, the stability matrix among them; its results become media/stability.md
 stress: setup
-	$(PY) -m pytest -q -m slow
+	@mkdir -p $(OUT) && rm -f $(OUT)/stability.jsonl
+	STABILITY_RESULTS=$(abspath $(OUT))/stability.jsonl $(PY) -m pytest -q -m slow; status=$$?; \
+	$(PY) tools/stability_matrix.py --from $(OUT)/stability.jsonl --out media/stability.md; \
+	exit $$status
 
 bench: setup
 	$(PY) -m taichi_sph bench --out media/benchmark.md

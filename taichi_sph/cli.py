@@ -49,7 +49,7 @@ def _add_run_args(p: argparse.ArgumentParser) -> None:
 
 def _cmd_run(args) -> int:
     from . import runtime
-    from .runner import run, summary
+    from .runner import require_restart, run, summary
     from .scene import build_scene
     sets = _parse_sets(args.set)
     name = args.scene
@@ -60,6 +60,7 @@ def _cmd_run(args) -> int:
         if not snaps:
             raise io.SnapshotError(args.resume, "nothing to resume: no snapshots in this folder")
         snap = io.read_snapshot(snaps[-1])
+        require_restart(snap, snaps[-1])
         name = name or snap.extra.get("scene")
         saved = {k: v for k, v in snap.parameters.items()
                  if not k.startswith("Physics:") and k != "InitialConditions:periodic"}

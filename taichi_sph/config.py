@@ -24,6 +24,7 @@ class Param:
     hi: float | None = None
     choices: tuple | None = None
     kind: type | None = None     # inferred from default when None
+    lo_open: bool = False        # the range is (lo, hi]: lo itself is not allowed
 
     @property
     def type_(self) -> type:
@@ -33,9 +34,9 @@ class Param:
         if self.choices:
             rng = "one of " + ", ".join(map(str, self.choices))
         elif self.lo is not None or self.hi is not None:
-            lo = "-inf" if self.lo is None else f"{self.lo:g}"
-            hi = "inf" if self.hi is None else f"{self.hi:g}"
-            rng = f"in [{lo}, {hi}]"
+            lo = "-inf" if self.lo is None else f"{self.lo:.10g}"
+            hi = "inf" if self.hi is None else f"{self.hi:.10g}"
+            rng = f"in {'(' if self.lo_open else '['}{lo}, {hi}]"
         else:
             rng = self.type_.__name__
         return f"default {self.default!r}, {rng}"
@@ -47,8 +48,11 @@ class Param:
             raise ConfigError(f"{key}={value!r} is not valid; choose one of: "
                               + ", ".join(map(str, self.choices)))
         if isinstance(value, (int, float)) and not isinstance(value, bool):
-            if value != value:
-                raise ConfigError(f"{key} must be a number, got NaN")
+            if value != value or value in (float("inf"), float("-inf")):
+                raise ConfigError(f"{key} must be a finite number, got {value!r}")
+            if self.lo_open and value == self.lo:
+                raise ConfigError(f"{key}={value!r} must be above {self.lo:.10g} "
+                                  f"({self.describe()})")
             if self.lo is not None and value < self.lo:
                 raise ConfigError(f"{key}={value!r} is below its valid range ({self.describe()})")
             if self.hi is not None and value > self.hi:

@@ -19,6 +19,7 @@ from .forces import ForcePass
 from .guard import Guard
 from .integrator import Leapfrog
 from .kernels import Kernel
+from .memory import check_fits
 from .neighbours import SEARCHES
 from .state import State
 from .viscosity import viscosity_class
@@ -75,6 +76,7 @@ class Simulation:
         self.dim = dim
         self.box = np.asarray(box, dtype=np.float64)[:dim]
         has_frozen = particles.frozen is not None and bool(np.any(particles.frozen))
+        check_fits(physics, particles.n, prec, has_frozen=has_frozen, guard=guard)
         self.kernel = Kernel(physics.kernel, dim)
         self.state = State(particles.n, dim, real, adaptive_h=physics.h_mode == "adaptive",
                            has_frozen=has_frozen)

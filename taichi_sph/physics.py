@@ -25,7 +25,7 @@ PHYSICS_PARAMS: dict[str, Param] = {
     "eta": Param(0.0, "h = eta (m/rho)^(1/d); 0 takes the kernel's default", lo=0.0, hi=4.0),
     "h_mode": Param("adaptive", "smoothing length: adaptive (grad-h) or fixed", choices=H_MODES),
     "h_tol": Param(0.0, "relative tolerance of the h-rho solve; 0 = by precision", lo=0.0, hi=0.1),
-    "gamma": Param(5.0 / 3.0, "adiabatic index", lo=1.0 + 1e-9, hi=10.0),
+    "gamma": Param(5.0 / 3.0, "adiabatic index (> 1)", lo=1.0, hi=10.0, lo_open=True),
     "eos": Param("ideal", "equation of state", choices=EOS),
     "cs_iso": Param(1.0, "isothermal sound speed", lo=1e-12),
     "viscosity": Param("mg83", "artificial viscosity model", kind=str),

@@ -80,6 +80,15 @@ def snapshot_of(sim: Simulation, scene) -> io.Snapshot:
                "precision": sim.precision})
 
 
+def require_restart(snap: io.Snapshot, path) -> None:
+    """A snapshot that `run --resume` cannot continue (e.g. SWIFT's own) is an error."""
+    missing = [k for k in ("scene", "step", "dt_next") if k not in snap.extra]
+    if missing:
+        raise io.SnapshotError(path, "cannot resume from this file: it lacks the run state "
+                               f"({', '.join(missing)}) that taichi-sph run writes; only a "
+                               "run's own snapshot_NNNN.hdf5 files can be resumed")
+
+
 def particles_from_snapshot(snap: io.Snapshot, sim_fields=None) -> Particles:
     """Initial `Particles` from a snapshot, with any model / restart fields as extras."""
     f = snap.fields
@@ -178,6 +187,7 @@ def run(scene, out_dir=None, *, progress: bool | None = None, figure: bool = Fal
         if not snaps:
             raise io.SnapshotError(out, "nothing to resume: no snapshots in this folder")
         snap = io.read_snapshot(snaps[-1])
+        require_restart(snap, snaps[-1])
         particles = particles_from_snapshot(snap)
         t0, step0 = float(snap.time), int(snap.extra.get("step", 0))
         k0 = int(snaps[-1].stem.split("_")[-1]) + 1

@@ -138,7 +138,14 @@ def build_scene(fn_or_name, overrides: dict[str, Any] | None = None) -> Scene:
     for key in list(overrides):
         if key in fn.params:
             kw[key] = fn.params[key].check(key, overrides.pop(key))
-    sc = fn(**kw)
+    try:
+        sc = fn(**kw)
+    except MemoryError as err:
+        # the initial arrays alone do not fit: say so instead of a numpy traceback
+        given = ", ".join(f"{k}={v!r}" for k, v in kw.items()) or "its defaults"
+        raise ConfigError(f"scene {getattr(fn, '__name__', fn_or_name)} with {given} needs more "
+                          f"memory for its initial particles than this machine has "
+                          f"({err}); lower the resolution (n, rows)") from None
     if overrides:
         try:
             sc.physics = sc.physics.with_overrides(**overrides)

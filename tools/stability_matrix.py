@@ -11,6 +11,7 @@ matrix runs once.  Exit code 1 if any case failed.
 """
 import argparse
 import json
+import os
 import platform
 import sys
 import time
@@ -27,6 +28,8 @@ def main(argv=None) -> int:
                     help="format these results (JSON lines) instead of running the cases")
     ap.add_argument("--only", default=None, help="run only cases whose label contains this")
     ap.add_argument("--threads", type=int, default=None)
+    ap.add_argument("--json", default=None, help="also append each result to this file "
+                    "(JSON lines, readable with --from)")
     args = ap.parse_args(argv)
     from taichi_sph import stability
     t0 = time.time()
@@ -47,6 +50,9 @@ def main(argv=None) -> int:
             res = stability.check_case(name, ov)
             row = {**res.row(), "label": label, "overrides": ov}
             rows.append(row)
+            if args.json:
+                with open(args.json, "a") as f:
+                    f.write(json.dumps(row, default=float) + "\n")
             print(f"{label:30s} {ov['viscosity']:10s} {'pass' if res.passed else 'FAIL':4s} "
                   f"drift={res.energy_drift:.2e} dt={res.dt_ratio:.3g} "
                   f"pair={res.pair_min:.3g} N={res.n_particles} steps={res.steps} "
@@ -54,7 +60,7 @@ def main(argv=None) -> int:
     sizes = "; ".join(f"{lab}: " + ", ".join(f"{k}={v}" for k, v in ov.items())
                       for lab, _, ov in stability.STRESS_CASES)
     head = (f"# Stability matrix\n\nCPU, f64, cubic kernel, model defaults; machine: "
-            f"{platform.machine()}, {__import__('os').cpu_count()} cores (shared). "
+            f"{platform.machine()}, {os.cpu_count()} cores (shared). "
             f"Sizes: {sizes}.\n\n")
     text = head + stability.markdown_table(rows)
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)

@@ -1,0 +1,146 @@
+"""Memory of a run, estimated before anything is allocated.
+
+`bytes_per_particle(physics, precision)` counts what `Simulation` will allocate
+for each particle, field by field, the way `State.nbytes()` reports it once the
+run exists: the particle fields (core set, velocity-derivative products the
+models need, model fields, AV heat), one reordering buffer per field shape and
+type, the neighbour grid (cell id, permutation, cell counts / starts / h for
+about one cell per particle) and the run guard's copy of every field plus its
+flags.  `check_fits` refuses a run whose estimate exceeds the memory available
+(`MemAvailable` of /proc/meminfo; on other systems psutil when installed),
+before the first field is allocated.
+
+The environment variable TAICHI_SPH_MEMORY_LIMIT (bytes; suffixes K, M, G
+accepted) caps what runs may use, e.g. on a shared machine.
+"""
+from __future__ import annotations
+
+import os
+
+from .config import ConfigError
+
+# per-particle fields a model adds itself (besides the derivative products it needs)
+MODEL_FIELDS = {"mm97": 1,        # alpha
+                "cd10": 3}        # alpha, limiter R, signal speed (+1 with form=fd)
+BALSARA_FIELDS = 1
+BALSARA_NEEDS = frozenset({"div_v", "curl_v"})
+
+
+def _needs(physics) -> set:
+    from .conduction import conductivity_class
+    from .viscosity import viscosity_class
+    needs = set(viscosity_class(physics.viscosity).needs)
+    if physics.viscosity == "cd10" and physics.viscosity_params.get("form") == "fd":
+        needs = {"grad_v"}
+    needs |= set(conductivity_class(physics.conductivity).needs)
+    if physics.balsara:
+        needs |= BALSARA_NEEDS
+    return needs
+
+
+def bytes_per_particle(physics, precision: str = "f64", has_frozen: bool = False,
+                       guard: bool = True, n: int | None = None) -> float:
+    """Bytes per particle a `Simulation` of `physics` with `n` particles will allocate
+    (see the module doc); n only matters below 64 particles (the grid's minimum size)."""
+    r = 8 if precision == "f64" else 4
+    d = physics.dim
+    shapes = {}                   # (element shape, is_int) -> number of fields
+
+    def add(count: int, shape: tuple = (), integer: bool = False):
+        key = (shape, integer)
+        shapes[key] = shapes.get(key, 0) + count
+
+    add(4, (d,))                  # x, v, vh, a
+    add(9)                        # m, u, uh, du, h, rho, P, c, vsig
+    add(1, integer=True)          # pid
+    if physics.h_mode == "adaptive":
+        add(1)                    # omega
+    if has_frozen:
+        add(1, integer=True)      # frozen
+    needs = _needs(physics)
+    add(len(needs & {"div_v", "curl_v", "div_a"}))
+    if "grad_v" in needs:
+        add(1, (d, d))
+    if physics.viscosity != "none":
+        add(2)                    # du_av, u_av
+    extra = MODEL_FIELDS.get(physics.viscosity, 0)
+    if physics.viscosity == "cd10" and physics.viscosity_params.get("form") == "fd":
+        extra += 1
+    add(extra + (BALSARA_FIELDS if physics.balsara else 0))
+    def size(shape, integer):
+        elems = 1
+        for k in shape:
+            elems *= k
+        return (4 if integer else r) * elems
+
+    fields = sum(count * size(*key) for key, count in shapes.items())
+    scratch = sum(size(*key) for key in shapes)          # one buffer per shape and type
+    per_cell = max(64, n) / n if n else 1.0              # grid cells per particle
+    grid = 4 + 4 + (4 + 4 + r) * per_cell                # cell id, perm; count, start, cell h
+    total = fields + scratch + grid
+    if guard:
+        total += fields + 4                              # last good copy + flags
+    return total
+
+
+def _parse_bytes(text: str) -> int:
+    t = text.strip().upper().rstrip("B")
+    mult = {"K": 1 << 10, "M": 1 << 20, "G": 1 << 30, "T": 1 << 40}.get(t[-1:], 1)
+    if t[-1:] in "KMGT":
+        t = t[:-1]
+    try:
+        return int(float(t) * mult)
+    except ValueError:
+        raise ConfigError(f"TAICHI_SPH_MEMORY_LIMIT={text!r} is not a size in bytes "
+                          f"(e.g. 4000000000 or 4G)") from None
+
+
+def available_bytes() -> int | None:
+    """Memory a run may use now: MemAvailable (or psutil), capped by TAICHI_SPH_MEMORY_LIMIT."""
+    avail = None
+    try:
+        with open("/proc/meminfo") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    avail = int(line.split()[1]) * 1024
+                    break
+    except OSError:
+        pass
+    if avail is None:
+        try:
+            import psutil
+            avail = int(psutil.virtual_memory().available)
+        except ImportError:
+            pass
+    limit = os.environ.get("TAICHI_SPH_MEMORY_LIMIT")
+    if limit:
+        cap = _parse_bytes(limit)
+        avail = cap if avail is None else min(avail, cap)
+    return avail
+
+
+def _gib(b: float) -> str:
+    return f"{b / (1 << 30):.3g} GiB" if b >= (1 << 28) else f"{b / (1 << 20):.3g} MiB"
+
+
+def check_fits(physics, n: int, precision: str, has_frozen: bool = False,
+               guard: bool = True, available: int | None = None) -> int:
+    """Raise ConfigError if `n` particles of `physics` need more memory than is
+    available; returns the estimate in bytes.  On GPU backends the fields live in
+    device memory, which Taichi's own allocator polices: only the CPU is checked
+    (unless `available` is given)."""
+    from .runtime import current
+    per = bytes_per_particle(physics, precision, has_frozen, guard, n)
+    need = int(per * int(n))
+    if available is None and current().get("arch", "cpu") != "cpu":
+        return need
+    avail = available_bytes() if available is None else available
+    if avail is not None and need > avail:
+        fit = max(int(avail // per), 0)
+        raise ConfigError(
+            f"{n:,} particles need about {_gib(need)} ({per:.0f} bytes per particle: "
+            f"{physics.dim}D, {precision}, viscosity={physics.viscosity}, "
+            f"conductivity={physics.conductivity}) but only {_gib(avail)} is available; "
+            f"at most about {fit:,} particles fit: lower the resolution (n, rows)"
+            + (" or use --precision f32" if precision == "f64" else ""))
+    return need

@@ -1,0 +1,96 @@
+"""Hard cases stay numerically stable: finite, rho > 0, u >= 0, bounded energy drift,
+no time-step collapse, particles in the box, no pairing.
+
+CI runs a few of the cases at tiny resolution; `make stress` runs the whole matrix
+(`taichi_sph.stability.STRESS_CASES` x every viscosity model meant for shocks) and,
+with STABILITY_RESULTS=FILE, appends each result to FILE for
+`tools/stability_matrix.py --from FILE`.
+"""
+import json
+import os
+
+import numpy as np
+import pytest
+
+from taichi_sph import stability
+from taichi_sph.stability import Bounds, check, check_case, min_pair_over_h
+
+from test_guard import broken_scene
+
+
+def assert_stable(res):
+    assert res.passed, f"{res.scene} {res.params}: {'; '.join(res.failures)}"
+    assert res.t == pytest.approx(res.t_end, rel=1e-9)
+    assert res.finite and res.inside and res.rho_min > 0 and res.u_min >= 0
+    assert res.floor_hits == 0
+
+
+# ---- the measuring stick itself ----
+
+def test_min_pair_distance_exact_with_periodic_images():
+    # a 10 x 10 lattice of spacing 0.1 in the periodic unit box, h = 0.12
+    g = (np.arange(10) + 0.5) / 10
+    x = np.stack(np.meshgrid(g, g, indexing="ij"), axis=-1).reshape(-1, 2)
+    h = np.full(len(x), 0.12)
+    assert min_pair_over_h(x, h, [1, 1], (True, True), block=7) == pytest.approx(0.1 / 0.12)
+    # two particles across the periodic boundary, 0.01 apart through it
+    x[0] = [0.004, 0.5]
+    x[1] = [0.994, 0.5]
+    x[2:, 0] = 0.2 + 0.6 * x[2:, 0]           # move the rest out of the way
+    assert min_pair_over_h(x, h, [1, 1], (True, True)) == pytest.approx(0.01 / 0.12)
+    # without periodicity they are 0.99 apart
+    assert min_pair_over_h(x, h, [1, 1], (False, False)) > 0.05 / 0.12
+    # h_ab is the pair mean
+    h[0], h[1] = 0.02, 0.18
+    assert min_pair_over_h(x, h, [1, 1], (True, True)) == pytest.approx(0.01 / 0.1)
+
+
+def test_judge_flags_every_bound():
+    r = stability.Result(scene="s", params={}, energy_drift=0.5, dt_ratio=1e-6, pair_min=0.01,
+                         rho_min=-1.0, u_min=-1.0, inside=False, finite=False)
+    text = "; ".join(r.judge(Bounds()).failures)
+    for word in ("energy drift", "dt_min/dt_0", "pair distance", "rho_min", "u_min",
+                 "left the domain", "non-finite"):
+        assert word in text
+    ok = stability.Result(scene="s", params={}, energy_drift=1e-4, dt_ratio=0.5, pair_min=0.5,
+                          rho_min=1.0, u_min=1.0).judge(Bounds())
+    assert ok.passed
+
+
+def test_a_broken_run_fails_the_check_with_the_guard_message(ti_cpu):
+    res = check(broken_scene())
+    assert not res.passed
+    assert res.error.startswith("run guard: step")
+    assert res.t < res.t_end
+
+
+# ---- tiny versions of the hard cases (CI) ----
+
+# (Toro 123 is left to the matrix: at n = 50 its frozen walls already cost 1.3 % of the
+# energy with cd10, above the bound, while n = 200 stays within it.)
+CI_CASES = [
+    ("colliding_flows", dict(n=50, mach=100.0, t_end=0.2, viscosity="mm97")),
+    ("noh", dict(dim=2, n=12, t_end=0.3, viscosity="rosswog15")),
+]
+
+
+@pytest.mark.parametrize("name,overrides", CI_CASES, ids=lambda v: v if isinstance(v, str)
+                         else v["viscosity"])
+def test_hard_case_tiny(ti_cpu, name, overrides):
+    assert_stable(check_case(name, overrides))
+
+
+# ---- the full matrix (make stress) ----
+
+@pytest.mark.slow
+@pytest.mark.parametrize("label,name,overrides", stability.matrix(),
+                         ids=[f"{lab}-{ov['viscosity']}".replace(" ", "_")
+                              for lab, _, ov in stability.matrix()])
+def test_stability_matrix(ti_cpu, label, name, overrides):
+    res = check_case(name, overrides)
+    path = os.environ.get("STABILITY_RESULTS")
+    if path:
+        with open(path, "a") as f:
+            f.write(json.dumps({**res.row(), "label": label, "overrides": overrides},
+                               default=float) + "\n")
+    assert_stable(res)
