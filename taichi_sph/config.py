@@ -51,8 +51,8 @@ class Param:
             if value != value or value in (float("inf"), float("-inf")):
                 raise ConfigError(f"{key} must be a finite number, got {value!r}")
             if self.lo_open and value == self.lo:
-                raise ConfigError(f"{key}={value!r} must be above {self.lo:.10g} "
-                                  f"({self.describe()})")
+                raise ConfigError(f"{key}={value!r} is below its valid range (it must be above "
+                                  f"{self.lo:.10g}; {self.describe()})")
             if self.lo is not None and value < self.lo:
                 raise ConfigError(f"{key}={value!r} is below its valid range ({self.describe()})")
             if self.hi is not None and value > self.hi:

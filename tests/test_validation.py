@@ -25,7 +25,7 @@ BAD_RUNS = [
     (["run", "sod", "--set", "viscosity=cd10", "alpha=1"], ["unknown parameter", "alpha_max"]),
     (["run", "sod", "--set", "conductivity=foo"], ["conductivity", "price08"]),
     (["run", "sod", "--set", "kernel=foo"], ["unknown kernel", "wendland_c4"]),
-    (["run", "sod", "--set", "gamma=1"], ["gamma", "above 1", "(1, 10]"]),
+    (["run", "sod", "--set", "gamma=1"], ["gamma", "must be above 1", "(1, 10]"]),
     (["run", "sod", "--set", "gamma=0.7"], ["gamma", "below", "(1, 10]"]),
     (["run", "sod", "--set", "alpha=-1"], ["alpha", "below", "[0, 10]"]),
     (["run", "sod", "--set", "beta=-0.5"], ["beta", "below"]),
