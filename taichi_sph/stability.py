@@ -97,11 +97,13 @@ class Result:
         return d
 
 
-def min_pair_over_h(x: np.ndarray, h: np.ndarray, box, periodic, block: int = 1024) -> float:
+def min_pair_over_h(x: np.ndarray, h: np.ndarray, box, periodic,
+                    block: int | None = None) -> float:
     """min over pairs a != b of |x_a - x_b| / ((h_a + h_b) / 2), exact (blocked O(N^2))."""
     x = np.asarray(x, dtype=np.float64)
     h = np.asarray(h, dtype=np.float64)
     n, dim = x.shape
+    block = block or max(1, 1_000_000 // n)          # ~24 MB of temporaries per block
     box = np.asarray(box, dtype=np.float64)[:dim]
     per = np.array([bool(p) for p in tuple(periodic)[:dim]])
     best = np.inf
@@ -127,6 +129,7 @@ class _Probe:
         self.outputs = list(scene.output_times)
         self.dt_first = None
         self.dt_min = np.inf
+        self.sim = None
 
     def sample(self, sim, pairs: bool) -> None:
         r = self.res
@@ -143,6 +146,7 @@ class _Probe:
             r.pair_min = min(r.pair_min, min_pair_over_h(x, h, box, self.periodic))
 
     def __call__(self, sim) -> None:
+        self.sim = sim
         if self.dt_first is None:
             self.dt_first = sim.last_dt
         self.dt_min = min(self.dt_min, sim.dt_next)
@@ -182,6 +186,7 @@ def check(scene, bounds: Bounds = Bounds(), max_steps: int | None = None) -> Res
         res.error = f"run failed: {err}"
     finally:
         res.wall_s = time.perf_counter() - t0
+        sim = sim or probe.sim          # a failed run is closed as well
         if sim is not None:
             sim.close()
     return res.judge(bounds)

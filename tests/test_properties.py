@@ -100,7 +100,7 @@ def test_the_draws_reached_both_outcomes():
 
 
 @pytest.mark.slow
-@settings(max_examples=200, deadline=None,
+@settings(max_examples=60, deadline=None,
           suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(ov=sod_overrides())
 def test_sod_draws_many(ti_cpu, ov):

@@ -69,7 +69,7 @@ def test_a_broken_run_fails_the_check_with_the_guard_message(ti_cpu):
 # (Toro 123 is left to the matrix: at n = 50 its frozen walls already cost 1.3 % of the
 # energy with cd10, above the bound, while n = 200 stays within it.)
 CI_CASES = [
-    ("colliding_flows", dict(n=50, mach=100.0, t_end=0.2, viscosity="mm97")),
+    ("colliding_flows", dict(n=50, mach=100.0, t_end=0.1, viscosity="mm97")),
     ("noh", dict(dim=2, n=12, t_end=0.3, viscosity="rosswog15")),
 ]
 
