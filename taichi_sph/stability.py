@@ -220,6 +220,15 @@ STRESS_CASES = (
 )
 
 
+# Controls: the same set-ups without viscosity, which must fail the checks (it shows
+# that the checks can fail: interpenetration pairs particles, Noh's wall goes u < 0).
+CONTROL_CASES = (
+    ("Colliding flows 2D Mach 100", "colliding_flows",
+     dict(dim=2, n=40, rows=8, mach=100.0, viscosity="none")),
+    ("Noh 2D", "noh", dict(dim=2, n=24, viscosity="none")),
+)
+
+
 def matrix(cases=STRESS_CASES, models=VISCOSITIES_FOR_SHOCKS):
     """(label, scene, overrides with the model) for every case and model."""
     return [(label, name, {**ov, "viscosity": model})
@@ -233,7 +242,7 @@ def markdown_table(rows: list[dict], bounds: Bounds = Bounds()) -> str:
         f"{bounds.dt_ratio:g}, min pair distance / h >= {bounds.pair_min:g}; every step finite, "
         "rho > 0, u >= 0, all particles inside the box. Floor hits: the engine has no density "
         "or energy floors (the run guard stops a run instead), so the column is 0 by "
-        "construction.",
+        "construction. Control rows run without viscosity and must fail.",
         "",
         "| case | model | result | energy drift | min dt / dt0 | floor hits | min pair dist / h "
         "| N | steps | wall (s) | notes |",
@@ -241,9 +250,13 @@ def markdown_table(rows: list[dict], bounds: Bounds = Bounds()) -> str:
     ]
     for r in rows:
         notes = "; ".join(r["failures"]) if r["failures"] else ""
+        if r.get("control"):
+            verdict = "fail (control)" if not r["passed"] else "**pass (control must fail)**"
+        else:
+            verdict = "pass" if r["passed"] else "**FAIL**"
         lines.append(
             f"| {r['label']} | {r['params'].get('viscosity', '')} | "
-            f"{'pass' if r['passed'] else '**FAIL**'} | {r['energy_drift']:.2e} | "
+            f"{verdict} | {r['energy_drift']:.2e} | "
             f"{r['dt_ratio']:.3g} | {r['floor_hits']} | {r['pair_min']:.3g} | "
             f"{r['n_particles']:,} | {r['steps']} | {r['wall_s']:.0f} | {notes} |")
     return "\n".join(lines) + "\n"

@@ -88,9 +88,22 @@ def test_hard_case_tiny(ti_cpu, name, overrides):
                               for lab, _, ov in stability.matrix()])
 def test_stability_matrix(ti_cpu, label, name, overrides):
     res = check_case(name, overrides)
+    _record(res, label, overrides, control=False)
+    assert_stable(res)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("label,name,overrides", stability.CONTROL_CASES,
+                         ids=[lab.replace(" ", "_") for lab, _, _ in stability.CONTROL_CASES])
+def test_controls_without_viscosity_fail(ti_cpu, label, name, overrides):
+    res = check_case(name, overrides)
+    _record(res, label, overrides, control=True)
+    assert not res.passed and res.failures
+
+
+def _record(res, label, overrides, control):
     path = os.environ.get("STABILITY_RESULTS")
     if path:
         with open(path, "a") as f:
-            f.write(json.dumps({**res.row(), "label": label, "overrides": overrides},
-                               default=float) + "\n")
-    assert_stable(res)
+            f.write(json.dumps({**res.row(), "label": label, "overrides": overrides,
+                                "control": control}, default=float) + "\n")

@@ -7,7 +7,8 @@ Runs `taichi_sph.stability.STRESS_CASES` x (mg83, m97, mm97, cd10, rosswog15) on
 CPU in f64 and writes a Markdown table (pass / fail, energy drift, min dt over the
 first dt, floor hits, min pair distance over h).  With --from it only formats the
 results that `make stress`'s slow tests wrote (one JSON object per line), so the
-matrix runs once.  Exit code 1 if any case failed.
+matrix runs once.  Two control cases without viscosity must fail the checks.
+Exit code 1 if a case failed or a control passed.
 """
 import argparse
 import json
@@ -27,6 +28,8 @@ def main(argv=None) -> int:
     ap.add_argument("--from", dest="results", default=None,
                     help="format these results (JSON lines) instead of running the cases")
     ap.add_argument("--only", default=None, help="run only cases whose label contains this")
+    ap.add_argument("--controls", action="store_true",
+                    help="run only the control cases (no viscosity; they must fail)")
     ap.add_argument("--threads", type=int, default=None)
     ap.add_argument("--json", default=None, help="also append each result to this file "
                     "(JSON lines, readable with --from)")
@@ -36,19 +39,22 @@ def main(argv=None) -> int:
     if args.results:
         rows = [json.loads(line) for line in Path(args.results).read_text().splitlines()
                 if line.strip()]
+        cases = stability.matrix() + list(stability.CONTROL_CASES)
         order = {(lab, json.dumps(ov, sort_keys=True)): k
-                 for k, (lab, _, ov) in enumerate(stability.matrix())}
+                 for k, (lab, _, ov) in enumerate(cases)}
         rows.sort(key=lambda r: order.get((r["label"], json.dumps(r["overrides"],
                                                                   sort_keys=True)), 1e9))
     else:
         from taichi_sph import runtime
         runtime.init("cpu", "f64", threads=args.threads, offline_cache=True)
         rows = []
-        for label, name, ov in stability.matrix():
+        cases = [(c, False) for c in stability.matrix()] if not args.controls else []
+        cases += [(c, True) for c in stability.CONTROL_CASES]
+        for (label, name, ov), control in cases:
             if args.only and args.only not in label:
                 continue
             res = stability.check_case(name, ov)
-            row = {**res.row(), "label": label, "overrides": ov}
+            row = {**res.row(), "label": label, "overrides": ov, "control": control}
             rows.append(row)
             if args.json:
                 with open(args.json, "a") as f:
@@ -65,8 +71,8 @@ def main(argv=None) -> int:
     text = head + stability.markdown_table(rows)
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     Path(args.out).write_text(text)
-    n_fail = sum(not r["passed"] for r in rows)
-    print(f"{len(rows)} cases, {n_fail} failed, {time.time() - t0:.0f} s -> {args.out}")
+    n_fail = sum(r["passed"] == bool(r.get("control")) for r in rows)
+    print(f"{len(rows)} cases, {n_fail} not as required, {time.time() - t0:.0f} s -> {args.out}")
     return 1 if n_fail else 0
 
 
