@@ -82,6 +82,22 @@ class Physics:
         object.__setattr__(self, "conductivity_params",
                            resolve(ccls.params, dict(self.conductivity_params),
                                    f"conductivity={self.conductivity}"))
+        self._check_combination()
+
+    def _check_combination(self) -> None:
+        """Options that are valid one by one but do not fit together."""
+        if self.balsara and self.viscosity == "none":
+            from .viscosity import VISCOSITIES
+            raise ConfigError("balsara=true and viscosity=none are options that do not fit "
+                              "together: the Balsara switch scales the artificial viscosity "
+                              "and there is none; choose a model ("
+                              + ", ".join(k for k in VISCOSITIES if k != "none")
+                              + ") or balsara=false")
+        if self.conductivity != "none" and self.eos == "isothermal":
+            raise ConfigError(f"conductivity={self.conductivity} and eos=isothermal are options "
+                              "that do not fit together: an isothermal gas does not evolve u, "
+                              "so there is no heat to conduct; use eos=ideal or "
+                              "conductivity=none")
 
     @property
     def eta_value(self) -> float:
