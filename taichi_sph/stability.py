@@ -249,14 +249,16 @@ def markdown_table(rows: list[dict], bounds: Bounds = Bounds()) -> str:
         "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
-        notes = "; ".join(r["failures"]) if r["failures"] else ""
+        notes = "; ".join(r["failures"]).replace("|", "\\|")
+        drift = (f"{r['energy_drift']:.2e}" if np.isfinite(r["energy_drift"])
+                 else "(stopped)")
         if r.get("control"):
             verdict = "fail (control)" if not r["passed"] else "**pass (control must fail)**"
         else:
             verdict = "pass" if r["passed"] else "**FAIL**"
         lines.append(
             f"| {r['label']} | {r['params'].get('viscosity', '')} | "
-            f"{verdict} | {r['energy_drift']:.2e} | "
+            f"{verdict} | {drift} | "
             f"{r['dt_ratio']:.3g} | {r['floor_hits']} | {r['pair_min']:.3g} | "
             f"{r['n_particles']:,} | {r['steps']} | {r['wall_s']:.0f} | {notes} |")
     return "\n".join(lines) + "\n"
