@@ -25,7 +25,7 @@ PHYSICS_PARAMS: dict[str, Param] = {
     "eta": Param(0.0, "h = eta (m/rho)^(1/d); 0 takes the kernel's default", lo=0.0, hi=4.0),
     "h_mode": Param("adaptive", "smoothing length: adaptive (grad-h) or fixed", choices=H_MODES),
     "h_tol": Param(0.0, "relative tolerance of the h-rho solve; 0 = by precision", lo=0.0, hi=0.1),
-    "gamma": Param(5.0 / 3.0, "adiabatic index", lo=1.0 + 1e-9, hi=10.0),
+    "gamma": Param(5.0 / 3.0, "adiabatic index (> 1)", lo=1.0, hi=10.0, lo_open=True),
     "eos": Param("ideal", "equation of state", choices=EOS),
     "cs_iso": Param(1.0, "isothermal sound speed", lo=1e-12),
     "viscosity": Param("mg83", "artificial viscosity model", kind=str),
@@ -82,6 +82,22 @@ class Physics:
         object.__setattr__(self, "conductivity_params",
                            resolve(ccls.params, dict(self.conductivity_params),
                                    f"conductivity={self.conductivity}"))
+        self._check_combination()
+
+    def _check_combination(self) -> None:
+        """Options that are valid one by one but do not fit together."""
+        if self.balsara and self.viscosity == "none":
+            from .viscosity import VISCOSITIES
+            raise ConfigError("balsara=true and viscosity=none are options that do not fit "
+                              "together: the Balsara switch scales the artificial viscosity "
+                              "and there is none; choose a model ("
+                              + ", ".join(k for k in VISCOSITIES if k != "none")
+                              + ") or balsara=false")
+        if self.conductivity != "none" and self.eos == "isothermal":
+            raise ConfigError(f"conductivity={self.conductivity} and eos=isothermal are options "
+                              "that do not fit together: an isothermal gas does not evolve u, "
+                              "so there is no heat to conduct; use eos=ideal or "
+                              "conductivity=none")
 
     @property
     def eta_value(self) -> float:
