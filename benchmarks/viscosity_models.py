@@ -16,7 +16,7 @@ import time
 
 CASES = [("none", {}), ("mg83", {}), ("mg83", {"balsara": "true"}), ("m97", {}), ("mm97", {}),
          ("mm97", {"source": "rosswog00"}), ("cd10", {}), ("cd10", {"form": "fd"}),
-         ("rosswog15", {}), ("rosswog15", {"limiter": "minmod"}),
+         ("rosswog15", {}), ("rosswog15", {"limiter": "minmod"}), ("recon_cd", {}),
          ("mg83", {"conductivity": "price08"}), ("cd10", {"conductivity": "price08"})]
 
 

@@ -32,7 +32,7 @@ import numpy as np
 from .config import ConfigError
 from .guard import RunGuardError
 
-VISCOSITIES_FOR_SHOCKS = ("mg83", "m97", "mm97", "cd10", "rosswog15")
+VISCOSITIES_FOR_SHOCKS = ("mg83", "m97", "mm97", "cd10", "rosswog15", "recon_cd")
 
 
 @dataclass(frozen=True)

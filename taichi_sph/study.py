@@ -51,7 +51,7 @@ from .config import ConfigError
 # what is swept
 # ---------------------------------------------------------------------------------------
 
-AV_MODELS = ("mg83", "m97", "mm97", "cd10", "rosswog15")
+AV_MODELS = ("mg83", "m97", "mm97", "cd10", "rosswog15", "recon_cd")
 MODELS = ("none",) + AV_MODELS
 KERNELS = ("cubic", "wendland_c2")
 CONDUCTIVITIES = ("none", "price08")
@@ -211,7 +211,7 @@ class Sweep:
 
 
 def default_sweeps() -> list:
-    """The default study, 264 cases (measured times: docs/study.md).
+    """The default study, 314 cases (measured times: docs/study.md).
 
     Every model, two kernels, and each switch alone (base, +Balsara, +conductivity) on
     Sod 1D at four resolutions (the convergence orders), the thesis tube 1D, Noh 2D,

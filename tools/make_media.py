@@ -19,8 +19,8 @@ ENTRIES = {
     "sod_profile": ("sod", [], False),
     "noh2d": ("noh", ["dim=2"], True),
     "sedov2d": ("sedov", ["dim=2"], True),
-    "colliding2d": ("colliding_flows", ["dim=2"], True),
-    "kelvin_helmholtz": ("kelvin_helmholtz", [], True),
+    "colliding2d": ("colliding_flows", ["dim=2", "geometry=clouds"], True),
+    "kelvin_helmholtz": ("kelvin_helmholtz", ["viscosity=cd10", "n=128"], True),
 }
 
 

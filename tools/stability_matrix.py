@@ -3,7 +3,7 @@
     python tools/stability_matrix.py [--out media/stability.md] [--from RESULTS.jsonl]
                                      [--only LABEL] [--threads N]
 
-Runs `taichi_sph.stability.STRESS_CASES` x (mg83, m97, mm97, cd10, rosswog15) on the
+Runs `taichi_sph.stability.STRESS_CASES` x (mg83, m97, mm97, cd10, rosswog15, recon_cd) on the
 CPU in f64 and writes a Markdown table (pass / fail, energy drift, min dt over the
 first dt, floor hits, min pair distance over h).  With --from it only formats the
 results that `make stress`'s slow tests wrote (one JSON object per line), so the
@@ -28,6 +28,8 @@ def main(argv=None) -> int:
     ap.add_argument("--from", dest="results", default=None,
                     help="format these results (JSON lines) instead of running the cases")
     ap.add_argument("--only", default=None, help="run only cases whose label contains this")
+    ap.add_argument("--models", default=None,
+                    help="run only these viscosity models (comma-separated)")
     ap.add_argument("--controls", action="store_true",
                     help="run only the control cases (no viscosity; they must fail)")
     ap.add_argument("--threads", type=int, default=None)
@@ -52,6 +54,8 @@ def main(argv=None) -> int:
         cases += [(c, True) for c in stability.CONTROL_CASES]
         for (label, name, ov), control in cases:
             if args.only and args.only not in label:
+                continue
+            if args.models and ov.get("viscosity") not in args.models.split(","):
                 continue
             res = stability.check_case(name, ov)
             row = {**res.row(), "label": label, "overrides": ov, "control": control}
