@@ -46,6 +46,8 @@ class DensityPass:
         self.tol = state.scalar(value=physics.h_tol or default_tol)
         d = self.dim
         real = state.real
+        # P / (Omega rho^2), the pressure factor of the force pass, once per particle
+        state.pterm = state.add("pterm", restart=False)
         if "div_v" in self.products:
             state.div_v = state.add("div_v", snapshot="VelocityDivergences", restart=False)
         if "curl_v" in self.products:
@@ -55,7 +57,7 @@ class DensityPass:
         if "div_a" in self.products:
             state.div_a = state.add("div_a", restart=False)
         self.Acc = ti.types.struct(
-            h=real, rho=real, drho=real, nn=real, divv=real, diva=real,
+            h=real, ih=real, rho=real, drho=real, nn=real, divv=real, diva=real,
             curl=ti.types.vector(3, real), gv=ti.types.matrix(d, d, real),
             gx=ti.types.matrix(d, d, real))
         self.stats = state.array(4, ti.i32)   # capped, unconverged, max iterations, sum
@@ -63,17 +65,21 @@ class DensityPass:
 
     @ti.func
     def _pair(self, i, j, dx, r2, acc: ti.template()):
+        # sums of f(q) and f'(q) only: h is fixed within one evaluation, so the kernel
+        # normalisation sigma / h^d (and 1 / h for derivatives) is applied once, in
+        # `_evaluate`, instead of per pair
         r = ti.sqrt(r2)
-        h = acc.h
+        q = r * acc.ih
         mj = self.s.m[j]
-        w, dwdr, dwdh = self.kernel.W_dWdr_dWdh(r, h)
-        acc.rho += mj * w
+        f = self.kernel.f(q)
+        df = self.kernel.df(q)
+        acc.rho += mj * f
         if ti.static(self.adaptive):
-            acc.drho += mj * dwdh
+            acc.drho += mj * (self.dim * f + q * df)          # -h^(d+1)/sigma dW/dh
         if r > 0.0:
             acc.nn += 1.0
-            gw = (dwdr / r) * dx
             if ti.static(len(self.products) > 0):
+                gw = (df / r) * dx                            # h^(d+1)/sigma grad W
                 dv = self.s.v[i] - self.s.v[j]
                 if ti.static("div_v" in self.products):
                     acc.divv += mj * dv.dot(gw)
@@ -90,11 +96,20 @@ class DensityPass:
 
     @ti.func
     def _evaluate(self, i, h):
-        acc = self.Acc(h=h, rho=0.0, drho=0.0, nn=0.0, divv=0.0, diva=0.0,
+        acc = self.Acc(h=h, ih=1.0 / h, rho=0.0, drho=0.0, nn=0.0, divv=0.0, diva=0.0,
                        curl=ti.Vector.zero(self.s.real, 3),
                        gv=ti.Matrix.zero(self.s.real, self.dim, self.dim),
                        gx=ti.Matrix.zero(self.s.real, self.dim, self.dim))
         self.search.for_each_neighbour(i, self.kernel.zeta * h, self._pair, acc)
+        w = self.kernel.sigma * ipow(acc.ih, self.dim)        # W = w f(q)
+        g = w * acc.ih                                        # dW/dr = g f'(q)
+        acc.rho *= w
+        acc.drho *= -g
+        acc.divv *= g
+        acc.diva *= g
+        acc.curl *= g
+        acc.gv *= g
+        acc.gx *= g
         return acc
 
     @ti.kernel
@@ -166,13 +181,19 @@ class DensityPass:
         P, c = self.eos.pressure_sound(rho, self.s.u[i])
         self.s.P[i] = P
         self.s.c[i] = c
+        self.s.pterm[i] = P / (om * rho * rho)
 
     @ti.kernel
     def _eos_all(self):
         for i in range(self.s.n):
-            P, c = self.eos.pressure_sound(self.s.rho[i], self.s.u[i])
+            rho = self.s.rho[i]
+            P, c = self.eos.pressure_sound(rho, self.s.u[i])
             self.s.P[i] = P
             self.s.c[i] = c
+            om = 1.0
+            if ti.static(self.adaptive):
+                om = self.s.omega[i]
+            self.s.pterm[i] = P / (om * rho * rho)
 
     def run(self, h_cap: float):
         """One solve; returns (n_capped, n_unconverged, max_iterations, total iterations)."""

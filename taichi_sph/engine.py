@@ -24,8 +24,11 @@ from .state import State
 from .viscosity import viscosity_class
 from .viscosity.balsara import BalsaraSwitch
 
-# cell width over the kernel support of the mean h (benchmarks/cells.py measured the choice)
+# cell width over the kernel support of the mean h (taichi-sph bench measured the choice)
 CELL_FACTOR = 1.0
+# particle fields are moved into cell order every this many neighbour builds; in between
+# the loops reach them through the sort's permutation (same sums, bit for bit)
+REORDER_EVERY = 10
 PHASES = ("neighbours", "density", "models", "forces", "integration", "diagnostics")
 
 
@@ -107,6 +110,8 @@ class Simulation:
         s.finalize()             # one tree for the whole run, then the initial values
         self.t = 0.0
         self.step_count = 0
+        self._builds = 0
+        self.reorder_every = REORDER_EVERY
         self.dt_next = 0.0
         self.timings = {p: 0.0 for p in PHASES}
         self.h_solve = {"unconverged": 0, "max_iterations": 0, "iterations": 0}
@@ -160,11 +165,12 @@ class Simulation:
                 f"{capped} particles need a smoothing length above {self._h_cap:.4g}, half a "
                 f"period over the kernel support: the periodic box is too small for the "
                 f"resolution (use a wider box or more particles)")
-        self._timed("neighbours", self.search.update_cell_h)
+        self._timed("neighbours", self.search.update_cell_h, self.kernel.zeta)
 
     def _build(self, cell: float) -> None:
         self.search.configure(cell)
-        self.search.build()
+        self.search.build(reorder=self._builds % self.reorder_every == 0)
+        self._builds += 1
 
     def _evaluate(self, dt: float) -> None:
         self._neighbours_and_density()

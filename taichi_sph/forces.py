@@ -14,6 +14,8 @@ signal speed v_sig,a = max_b (c_a + c_b - beta_sig min(0, w_ab)) for the time st
 
 import taichi as ti
 
+from .kernels import ipow
+
 
 @ti.data_oriented
 class ForcePass:
@@ -34,52 +36,48 @@ class ForcePass:
             state.du_av = state.add("du_av", snapshot="ViscousHeatingRates", restart=False)
         self.beta_sig = state.scalar(value=physics.beta_sig)
         self.Acc = ti.types.struct(a=ti.types.vector(self.dim, real), du=real, du_av=real,
-                                   vsig=real, pterm=real)
-
-    @ti.func
-    def _pterm(self, j):
-        om = 1.0
-        if ti.static(self.adaptive):
-            om = self.s.omega[j]
-        rho = self.s.rho[j]
-        return self.s.P[j] / (om * rho * rho)
+                                   vsig=real, pterm=real, hi=real, ihi=real, gi=real,
+                                   ci=real)
 
     @ti.func
     def _pair(self, i, j, dx, r2, acc: ti.template()):
-        if r2 > 0.0:
+        hj = self.s.h[j]
+        rc = self.kernel.zeta * ti.max(acc.hi, hj)
+        if r2 > 0.0 and r2 < rc * rc:
             r = ti.sqrt(r2)
-            hi = self.s.h[i]
-            hj = self.s.h[j]
-            zeta = self.kernel.zeta
-            if r < zeta * ti.max(hi, hj):
-                er = dx / r
-                gwi = self.kernel.dWdr(r, hi) * er
-                gwj = self.kernel.dWdr(r, hj) * er
-                mj = self.s.m[j]
-                dv = self.s.v[i] - self.s.v[j]
-                acc.a -= mj * (acc.pterm * gwi + self._pterm(j) * gwj)
-                acc.du += mj * acc.pterm * dv.dot(gwi)
-                w = dv.dot(er)
-                vs = self.s.c[i] + self.s.c[j] - self.beta_sig[None] * ti.min(0.0, w)
-                if ti.static(self.has_visc or self.has_cond):
-                    gbar = 0.5 * (gwi + gwj)
-                    if ti.static(self.has_visc):
-                        pi_ab, vs_visc = self.visc.pair(i, j, dx, r, dv)
-                        if ti.static(self.has_balsara):
-                            pi_ab *= self.balsara.factor(i, j)
-                        acc.a -= mj * pi_ab * gbar
-                        acc.du_av += 0.5 * mj * pi_ab * dv.dot(gbar)
-                        vs = ti.max(vs, vs_visc)
-                    if ti.static(self.has_cond):
-                        acc.du += self.cond.pair(i, j, dx, r, dv, gbar)
-                acc.vsig = ti.max(acc.vsig, vs)
+            er = dx * (1.0 / r)
+            ihj = 1.0 / hj
+            # grad W(h) = sigma / h^(d+1) f'(r/h) e_r; the factor of h_i is per particle
+            gwi = (acc.gi * self.kernel.df(r * acc.ihi)) * er
+            gwj = (self.kernel.sigma * ipow(ihj, self.dim + 1) * self.kernel.df(r * ihj)) * er
+            mj = self.s.m[j]
+            dv = self.s.v[i] - self.s.v[j]
+            acc.a -= mj * (acc.pterm * gwi + self.s.pterm[j] * gwj)
+            acc.du += mj * acc.pterm * dv.dot(gwi)
+            w = dv.dot(er)
+            vs = acc.ci + self.s.c[j] - self.beta_sig[None] * ti.min(0.0, w)
+            if ti.static(self.has_visc or self.has_cond):
+                gbar = 0.5 * (gwi + gwj)
+                if ti.static(self.has_visc):
+                    pi_ab, vs_visc = self.visc.pair(i, j, dx, r, dv)
+                    if ti.static(self.has_balsara):
+                        pi_ab *= self.balsara.factor(i, j)
+                    acc.a -= mj * pi_ab * gbar
+                    acc.du_av += 0.5 * mj * pi_ab * dv.dot(gbar)
+                    vs = ti.max(vs, vs_visc)
+                if ti.static(self.has_cond):
+                    acc.du += self.cond.pair(i, j, dx, r, dv, gbar)
+            acc.vsig = ti.max(acc.vsig, vs)
 
     @ti.kernel
     def _forces(self):
         for i in range(self.s.n):
             if self.s.is_active(i):
+                hi = self.s.h[i]
+                ihi = 1.0 / hi
                 acc = self.Acc(a=ti.Vector.zero(self.s.real, self.dim), du=0.0, du_av=0.0,
-                               vsig=2.0 * self.s.c[i], pterm=self._pterm(i))
+                               vsig=2.0 * self.s.c[i], pterm=self.s.pterm[i], hi=hi, ihi=ihi,
+                               gi=self.kernel.sigma * ipow(ihi, self.dim + 1), ci=self.s.c[i])
                 self.search.for_each_pair_neighbour(i, self.kernel.zeta, self._pair, acc)
                 self.s.a[i] = acc.a
                 self.s.du[i] = acc.du + acc.du_av

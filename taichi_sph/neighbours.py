@@ -71,9 +71,13 @@ class Grid(_Box):
         self.start = state.array(self.max_cells + 1, ti.i32, per_particle=4 * per_cell)
         rsize = 4 if real == ti.f32 else 8
         self.cell_h = state.array(self.max_cells, per_particle=rsize * per_cell)  # largest h
+        # largest h of the cells whose symmetric reach touches each cell
+        self.h_near = state.array(self.max_cells, per_particle=rsize * per_cell)
         self.h_all = state.scalar()                                          # of all
+        self.zeta_near = state.scalar()
         self.ncell_np = np.ones(self.dim, dtype=np.int64)
         self._configured = None
+        self._zeta_near = None
 
     # ---- host side ----
     def configure(self, cell: float) -> None:
@@ -91,14 +95,18 @@ class Grid(_Box):
         self.ncell[None] = ncell.tolist()
         self.cell_size[None] = (self.box_np / ncell).tolist()
 
-    def build(self) -> None:
-        """Sort particles into cells and reorder every particle field by cell."""
+    def build(self, reorder: bool = True) -> None:
+        """Sort particles into cells; with `reorder`, also move every particle field into
+        that order (for memory locality).  Without it the fields stay where they are and
+        the loops reach particles through `perm` (slot -> particle); the neighbour order,
+        and so every sum, is the same either way."""
         self._count_cells()
         self._prefix_sum(int(np.prod(self.ncell_np)))
         self._scatter()
         self._sort_cells()
-        self.s.permute(self.perm)
-        self._recount()
+        if reorder:
+            self.s.permute(self.perm)
+            self._in_order()
 
     # ---- kernels ----
     @ti.func
@@ -163,24 +171,79 @@ class Grid(_Box):
                 self.perm[b + 1] = p
 
     @ti.kernel
-    def _recount(self):
-        # after the reorder particle k sits in cell order: refresh cell ids
-        for i in range(self.n):
-            self.cell_id[i] = self.linear(self.cell_of(self.s.x[i]))
+    def _in_order(self):
+        # after the reorder slot a holds particle a, of cell c
+        ncells = 1
+        for k in ti.static(range(self.dim)):
+            ncells *= self.ncell[None][k]
+        for c in range(ncells):
+            for a in range(self.start[c], self.start[c + 1]):
+                self.perm[a] = a
+                self.cell_id[a] = c
+
+    def update_cell_h(self, zeta: float = 1.0) -> None:
+        """Largest h per cell and overall (after the density pass changed h), and per
+        cell the largest h of any cell that a symmetric search of reach zeta max(h_a, h_b)
+        must visit from it; `zeta` is the one `for_each_pair_neighbour` is called with."""
+        if self._zeta_near != zeta:           # host copy: no device read per step
+            self._zeta_near = zeta
+            self.zeta_near[None] = zeta
+        self._update_cell_h()
 
     @ti.kernel
-    def update_cell_h(self):
-        """Largest h per cell and overall (after the density pass changed h)."""
+    def _update_cell_h(self):
         ncells = 1
         for k in ti.static(range(self.dim)):
             ncells *= self.ncell[None][k]
         self.h_all[None] = 0.0
         for c in range(ncells):
             hm = 0.0 * self.cell_h[c]
-            for j in range(self.start[c], self.start[c + 1]):
-                hm = ti.max(hm, self.s.h[j])
+            for a in range(self.start[c], self.start[c + 1]):
+                hm = ti.max(hm, self.s.h[self.perm[a]])
             self.cell_h[c] = hm
+            self.h_near[c] = hm
             ti.atomic_max(self.h_all[None], hm)
+        # scatter each cell's h to every cell within its reach zeta h_max: a pair (a, b)
+        # with |x_ab| < zeta h_b has b's cell within that reach of x_a, so a search from
+        # a's cell of radius zeta max(h_a, h_near) meets b (max is order-free: the result
+        # does not depend on thread timing)
+        for c in range(ncells):
+            hm = self.cell_h[c]
+            if hm > 0.0:
+                reach = self.zeta_near[None] * hm
+                cc = self.unlinear(c)
+                lo = ti.Vector([0] * self.dim)
+                hi = ti.Vector([0] * self.dim)
+                for k in ti.static(range(self.dim)):
+                    nk = self.ncell[None][k]
+                    w = ti.cast(ti.ceil(reach / self.cell_size[None][k]), ti.i32)
+                    lo[k] = cc[k] - w
+                    hi[k] = cc[k] + w
+                    if ti.static(self.periodic[k]):
+                        if hi[k] - lo[k] + 1 >= nk:
+                            lo[k] = 0
+                            hi[k] = nk - 1
+                    else:
+                        lo[k] = ti.max(lo[k], 0)
+                        hi[k] = ti.min(hi[k], nk - 1)
+                for cell in ti.grouped(ti.ndrange(*[(lo[k], hi[k] + 1)
+                                                    for k in range(self.dim)])):
+                    cj = ti.Vector([0] * self.dim)
+                    for k in ti.static(range(self.dim)):
+                        cj[k] = cell[k]
+                        if ti.static(self.periodic[k]):
+                            nk = self.ncell[None][k]
+                            cj[k] = (cell[k] % nk + nk) % nk
+                    ti.atomic_max(self.h_near[self.linear(cj)], hm)
+
+    @ti.func
+    def unlinear(self, idx):
+        c = ti.Vector([0] * self.dim)
+        rest = idx
+        for k in ti.static(range(self.dim)):
+            c[k] = rest % self.ncell[None][k]
+            rest = rest // self.ncell[None][k]
+        return c
 
     @ti.func
     def for_each_neighbour(self, i, rmax, pair_fn: ti.template(), acc: ti.template()):
@@ -188,68 +251,131 @@ class Grid(_Box):
 
     @ti.func
     def for_each_pair_neighbour(self, i, zeta, pair_fn: ti.template(), acc: ti.template()):
-        self._loop(i, zeta * ti.max(self.s.h[i], self.h_all[None]), zeta, pair_fn, acc, True)
+        # cell_id[i] is particle i's cell at the last build (positions do not move
+        # between the build and the passes)
+        if ti.static(getattr(self, "AB_OLD", False)):
+            self._loop(i, zeta * ti.max(self.s.h[i], self.h_all[None]), zeta, pair_fn, acc, True)
+        else:
+            self._loop(i, zeta * ti.max(self.s.h[i], self.h_near[self.cell_id[i]]), zeta, pair_fn,
+                       acc, True)
+
+    @ti.func
+    def _range(self, k: ti.template(), xk, w):
+        """Cells [lo, hi] of axis k that the interval [xk - w, xk + w] touches (unwrapped
+        on periodic axes; full = 1 when it spans the whole axis)."""
+        nk = self.ncell[None][k]
+        cs = self.cell_size[None][k]
+        lo = ti.cast(ti.floor((xk - w) / cs), ti.i32)
+        hi = ti.cast(ti.floor((xk + w) / cs), ti.i32)
+        full = 0
+        if ti.static(self.periodic[k]):
+            if hi - lo + 1 >= nk:
+                lo = 0
+                hi = nk - 1
+                full = 1
+        else:
+            lo = ti.min(ti.max(lo, 0), nk - 1)
+            hi = ti.min(ti.max(hi, 0), nk - 1)
+        return lo, hi, full
+
+    @ti.func
+    def _row_cell(self, k: ti.template(), c, xk, full):
+        """For cell c (unwrapped) of axis k: its wrapped index, the shift of x_i into the
+        frame of that periodic image, and the distance from x_i to the cell's slab."""
+        nk = self.ncell[None][k]
+        cs = self.cell_size[None][k]
+        gap = ti.max(0.0, ti.max(c * cs - xk, xk - (c + 1) * cs))
+        cj = c
+        shift = 0.0 * cs
+        if ti.static(self.periodic[k]):
+            if full == 1:
+                gap = 0.0                 # a wrapped image may be nearer
+            elif c < 0:
+                cj = c + nk
+                shift = self.box[None][k]
+            elif c >= nk:
+                cj = c - nk
+                shift = -self.box[None][k]
+        else:
+            if c == 0 or c == nk - 1:
+                gap = 0.0                 # edge cells also hold clamped particles
+        return cj, shift, gap
 
     @ti.func
     def _loop(self, i, rmax, zeta, pair_fn: ti.template(), acc: ti.template(),
               symmetric: ti.template()):
+        # Cells are numbered with x fastest, so the cells of one row (fixed y, z) that
+        # the search sphere touches hold one contiguous run of particle slots: the loop
+        # walks rows (pruned by their distance in y, z) and, per row, the run of cells
+        # that the sphere's chord at that row covers in x -- no per-cell overhead, and
+        # the chord keeps the candidates close to the sphere.  A periodic wrap in x
+        # splits a run in two (parts 0 and 2 are the images across the two ends).
         xi = self.s.x[i]
-        lo = ti.Vector([0] * self.dim)
-        hi = ti.Vector([0] * self.dim)
-        full = ti.Vector([0] * self.dim)
-        for k in ti.static(range(self.dim)):
-            nk = self.ncell[None][k]
-            cs = self.cell_size[None][k]
-            lo[k] = ti.cast(ti.floor((xi[k] - rmax) / cs), ti.i32)
-            hi[k] = ti.cast(ti.floor((xi[k] + rmax) / cs), ti.i32)
-            if ti.static(self.periodic[k]):
-                if hi[k] - lo[k] + 1 >= nk:       # the sphere spans the whole axis
-                    lo[k] = 0
-                    hi[k] = nk - 1
-                    full[k] = 1
-            else:
-                lo[k] = ti.max(lo[k], 0)
-                hi[k] = ti.min(hi[k], nk - 1)
         rmax2 = rmax * rmax
-        for cell in ti.grouped(ti.ndrange(*[(lo[k], hi[k] + 1) for k in range(self.dim)])):
-            # squared distance from x_i to the cell (unwrapped cell coordinates)
-            d2 = 0.0 * rmax
-            cj = ti.Vector([0] * self.dim)
-            # x_i in the frame of the wrapped cell's periodic image: x_i - x_j then needs
-            # no minimum-image rounding per pair (except on axes the sphere spans)
+        d = ti.static(self.dim)
+        nx = self.ncell[None][0]
+        lo = ti.Vector([0] * d)
+        hi = ti.Vector([0] * d)
+        full = ti.Vector([0] * d)
+        for k in ti.static(range(1, d)):
+            lk, hk, fk = self._range(k, xi[k], rmax)
+            lo[k] = lk
+            hi[k] = hk
+            full[k] = fk
+        # rows: one in 1D; y in 2D; (z, y) in 3D, each in increasing unwrapped order
+        n_rows = 1
+        for k in ti.static(range(1, d)):
+            n_rows *= hi[k] - lo[k] + 1
+        for row in range(n_rows):
             xs = xi
-            for k in ti.static(range(self.dim)):
-                cs = self.cell_size[None][k]
-                gap = ti.max(0.0, ti.max(cell[k] * cs - xi[k], xi[k] - (cell[k] + 1) * cs))
-                if ti.static(not self.periodic[k]):
-                    if cell[k] == 0 or cell[k] == self.ncell[None][k] - 1:
-                        gap = 0.0                 # edge cells also hold clamped particles
-                else:
-                    if full[k] == 1:
-                        gap = 0.0                 # a wrapped image may be nearer
-                d2 += gap * gap
-                cj[k] = cell[k]
-                if ti.static(self.periodic[k]):
-                    nk = self.ncell[None][k]
-                    cj[k] = (cell[k] % nk + nk) % nk
-                    if full[k] == 0:
-                        xs[k] -= (cell[k] - cj[k]) // nk * self.box[None][k]
-            cid = self.linear(cj)
-            reach2 = rmax2
-            if ti.static(symmetric):
-                rc = zeta * ti.max(self.s.h[i], self.cell_h[cid])
-                reach2 = rc * rc
-            if d2 < reach2:
-                for j in range(self.start[cid], self.start[cid + 1]):
-                    dx = xs - self.s.x[j]
-                    for k in ti.static(range(self.dim)):
-                        if ti.static(self.periodic[k]):
-                            if full[k] == 1:
-                                L = self.box[None][k]
-                                dx[k] -= L * ti.round(dx[k] / L)
-                    r2 = dx.dot(dx)
-                    if r2 < reach2:
-                        pair_fn(i, j, dx, r2, acc)
+            base = 0
+            g2 = 0.0 * rmax
+            rest = row
+            stride = nx
+            for k in ti.static(range(1, d)):
+                span = hi[k] - lo[k] + 1
+                ck = lo[k] + rest
+                if ti.static(k < d - 1):
+                    ck = lo[k] + rest % span
+                    rest = rest // span
+                cj, shift, gap = self._row_cell(k, ck, xi[k], full[k])
+                xs[k] += shift
+                g2 += gap * gap
+                base += cj * stride
+                stride *= self.ncell[None][k]
+            if g2 < rmax2:
+                lo0, hi0, full0 = self._range(0, xi[0], ti.sqrt(rmax2 - g2))
+                full[0] = full0
+                for part in range(3):
+                    a = 0
+                    b = -1
+                    x0 = xi[0]
+                    if part == 0:
+                        if lo0 < 0:
+                            a = lo0 + nx
+                            b = nx - 1
+                            x0 += self.box[None][0]
+                    elif part == 1:
+                        a = ti.max(lo0, 0)
+                        b = ti.min(hi0, nx - 1)
+                    else:
+                        if hi0 >= nx:
+                            a = 0
+                            b = hi0 - nx
+                            x0 -= self.box[None][0]
+                    if a <= b:
+                        xs[0] = x0
+                        for slot in range(self.start[base + a], self.start[base + b + 1]):
+                            j = self.perm[slot]
+                            dx = xs - self.s.x[j]
+                            for k in ti.static(range(d)):
+                                if ti.static(self.periodic[k]):
+                                    if full[k] == 1:
+                                        L = self.box[None][k]
+                                        dx[k] -= L * ti.round(dx[k] / L)
+                            r2 = dx.dot(dx)
+                            if r2 < rmax2:
+                                pair_fn(i, j, dx, r2, acc)
 
 
 @ti.data_oriented
@@ -263,11 +389,14 @@ class AllPairs(_Box):
     def configure(self, cell: float) -> None:
         pass
 
-    def build(self) -> None:
+    def build(self, reorder: bool = True) -> None:
         pass
 
+    def update_cell_h(self, zeta: float = 1.0) -> None:
+        self._update_cell_h()
+
     @ti.kernel
-    def update_cell_h(self):
+    def _update_cell_h(self):
         self.h_all[None] = 0.0
         for j in range(self.n):
             ti.atomic_max(self.h_all[None], self.s.h[j])
