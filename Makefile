@@ -6,7 +6,7 @@ STAMP  := $(VENV)/.installed
 OUT    ?= out
 export TI_LOG_LEVEL ?= warn
 
-.PHONY: setup demo test stress bench media study clean
+.PHONY: setup demo test stress bench bench-pysph media study clean
 
 $(STAMP): pyproject.toml
 	@$(PYTHON) -c 'import sys; v=sys.version_info[:2]; sys.exit(0 if (3,10)<=v<=(3,12) else "taichi_sph needs Python 3.10-3.12 (Taichi wheels); found %d.%d" % v)'
@@ -29,11 +29,16 @@ stress: setup
 	$(PY) -m pytest -q -m slow
 
 bench: setup
-	$(PY) -m taichi_sph bench --out media/benchmark.md
+	$(PY) -m taichi_sph bench --jit --out media/benchmark.md
+
+# PySPH in its own environment (not a dependency), then both codes side by side
+BENCH_VENV := .bench-venv
+bench-pysph: setup
+	[ -x $(BENCH_VENV)/bin/pysph ] || { $(PYTHON) -m venv $(BENCH_VENV) && $(BENCH_VENV)/bin/pip install -q pysph; }
+	$(PY) benchmarks/pysph_side_by_side.py --pysph-python $(BENCH_VENV)/bin/python --out media/pysph_side_by_side.md
 
 media: setup
 	$(PY) tools/make_media.py
-	$(PY) -m taichi_sph bench --sizes 1e4,1e5 --out media/benchmark.md
 
 study: setup
 	$(PY) -m taichi_sph study --out media/study

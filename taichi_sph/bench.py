@@ -1,21 +1,33 @@
 """Throughput benchmark: particle-steps/s by phase for 1D, 2D and 3D Sod tubes.
 
-    taichi-sph bench [--sizes 1e4,1e5] [--dims 1,2,3] [--arch cpu] [--precision f32]
-                     [--viscosity mg83] [--steps 20] [--out media/benchmark.md]
+    taichi-sph bench [--sizes 1e4,1e5,1e6] [--gpu-sizes 1e4,1e5] [--dims 1,2,3]
+                     [--archs cpu,vulkan,cuda] [--precisions f32,f64] [--viscosity mg83]
+                     [--set KEY=VALUE ...] [--steps 20] [--repeats 2] [--jit]
+                     [--out media/benchmark.md]
 
-Each case builds the scene, runs a few warm-up steps (JIT), then times `--steps`
-steps and reports medians over repeats.  Prints a Markdown table; --out also
-writes it to a file.  Speed is measured here, never in tests.
+Every (backend, precision) pair runs in its own process (Taichi starts once per process)
+with its own, initially empty, offline cache; a backend that does not start here is
+listed as skipped.  Per case: build the scene, run the first step (compilation), then
+time `steps` steps (fewer for large N, at least 2) `repeats` times and keep the median.
+`--jit` adds a table of the first-step time at N = 1e4 (f32) with a cold offline cache
+and again, in a fresh process, with the cache warm.  Prints Markdown; --out writes it.
+Speed is measured here, never in tests.
 """
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import platform
 import statistics
+import subprocess
+import sys
+import tempfile
 import time
 
 import numpy as np
+
+PHASE_COLUMNS = ("neighbours", "density", "models", "forces", "integration", "diagnostics")
 
 
 def _sod_for(dim: int, n_target: float, viscosity: str, extra: dict):
@@ -41,23 +53,28 @@ def bench_case(dim, n_target, *, viscosity="mg83", steps=20, repeats=3, extra=No
     sim = Simulation(sc.physics, sc.particles, sc.box)
     sim.start()
     sim.step()
-    jit = time.perf_counter() - t0
+    first = time.perf_counter() - t0
+    n = sim.state.n
+    steps = int(max(2, min(steps, 2e6 // n)))
     rates, phases = [], []
     for _ in range(repeats):
         sim.timings = {k: 0.0 for k in sim.timings}
+        sim.h_solve["iterations"] = 0
         t1 = time.perf_counter()
         for _ in range(steps):
             sim.step()
         wall = time.perf_counter() - t1
-        rates.append(sim.state.n * steps / wall)
+        rates.append(n * steps / wall)
         phases.append({k: v / wall for k, v in sim.timings.items()})
+    iters = sim.h_solve["iterations"] / (n * steps)
     k = expected_neighbours(sc)
     share = {p: statistics.median(ph[p] for ph in phases) for p in phases[0]}
     rate = statistics.median(rates)
-    grid_bytes = 8 + 2 * 4 * sim.search.max_cells / sim.state.n
-    return {"dim": dim, "n": sim.state.n, "rate": rate, "pairs": rate * k,
-            "neighbours": k, "share": share, "jit_s": jit,
-            "bytes": sim.state.nbytes() / sim.state.n + grid_bytes}
+    out = {"dim": dim, "n": n, "rate": rate, "pairs": rate * k, "neighbours": k,
+           "share": share, "first_step_s": first, "steps": steps,
+           "h_iterations": iters, "bytes": sim.state.nbytes() / n}
+    sim.close()
+    return out
 
 
 def expected_neighbours(sc) -> float:
@@ -68,49 +85,147 @@ def expected_neighbours(sc) -> float:
     return {1: 2 * r, 2: np.pi * r * r, 3: 4.0 / 3.0 * np.pi * r**3}[sc.physics.dim]
 
 
+def machine() -> str:
+    """CPU model and core count (and the GPU where one is named)."""
+    name = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    name = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    return f"{name}, {os.cpu_count()} cores"
+
+
 def table(rows, meta) -> str:
-    lines = [f"Machine: {meta['machine']}; backend {meta['arch']}, {meta['precision']}; "
-             f"viscosity {meta['viscosity']}; taichi_sph {meta['version']}.", "",
-             "| dim | N | particle-steps/s | pair interactions/s | neighbours | "
-             "neighbours % | density % | models % | forces % | integration % | "
-             "bytes/particle | first step incl. JIT (s) |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    lines = [f"Machine: {meta['machine']}; Sod tubes, viscosity {meta['viscosity']}"
+             f"{meta.get('extra', '')}; taichi_sph {meta['version']}. Shares are of the "
+             f"wall time of a step; pair interactions/s = particle-steps/s x the "
+             f"neighbours in the kernel support.", "",
+             "| backend | precision | dim | N | particle-steps/s | pair interactions/s | "
+             "h iterations / particle-step | neighbours % | density % | models % | "
+             "forces % | integration % | diagnostics % | bytes/particle | "
+             "first step incl. JIT (s) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         s = r["share"]
+        cells = " | ".join(f"{100 * s[p]:.0f}" for p in PHASE_COLUMNS)
         lines.append(
-            f"| {r['dim']} | {r['n']:,} | {r['rate']:.3g} | {r['pairs']:.3g} | "
-            f"{r['neighbours']:.0f} | {100 * s['neighbours']:.0f} | {100 * s['density']:.0f} | "
-            f"{100 * s['models']:.0f} | {100 * s['forces']:.0f} | "
-            f"{100 * s['integration']:.0f} | {r['bytes']:.0f} | {r['jit_s']:.1f} |")
+            f"| {r['arch']} | {r['precision']} | {r['dim']} | {r['n']:,} | {r['rate']:.3g} | "
+            f"{r['pairs']:.3g} | {r['h_iterations']:.2f} | {cells} | {r['bytes']:.0f} | "
+            f"{r['first_step_s']:.1f} |")
     return "\n".join(lines) + "\n"
 
 
-def main(argv=None) -> int:
-    from . import __version__, runtime
-    ap = argparse.ArgumentParser(prog="taichi-sph bench")
-    ap.add_argument("--sizes", default="1e4,1e5")
-    ap.add_argument("--dims", default="1,2,3")
-    ap.add_argument("--arch", default="cpu")
-    ap.add_argument("--precision", default="f32")
-    ap.add_argument("--viscosity", default="mg83")
-    ap.add_argument("--steps", type=int, default=20)
-    ap.add_argument("--repeats", type=int, default=3)
-    ap.add_argument("--set", nargs="*", default=[], help="extra KEY=VALUE physics keys")
-    ap.add_argument("--out", default=None)
-    args = ap.parse_args(argv)
-    info = runtime.init(args.arch, args.precision)
+def jit_table(rows) -> str:
+    lines = ["First step (compilation included) at N = 1e4, each in a fresh process: with an "
+             "empty offline cache, then with the cache the first run filled.", "",
+             "| backend | precision | dim | cold cache (s) | warm cache (s) |",
+             "|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r['arch']} | {r['precision']} | {r['dim']} | {r['cold']:.1f} | "
+                     f"{r['warm']:.1f} |")
+    return "\n".join(lines) + "\n"
+
+
+def _worker(args) -> int:
+    """One backend and precision, in this process; prints one JSON line per case."""
+    from . import runtime
+    try:
+        cache = {"offline_cache": True}
+        if args.cache_dir:
+            cache["offline_cache_file_path"] = args.cache_dir
+        runtime.init(args.arch, args.precision, **cache)
+    except Exception as exc:                       # backend absent on this machine
+        print("SKIP " + json.dumps({"arch": args.arch, "precision": args.precision,
+                                    "why": str(exc).splitlines()[0]}), flush=True)
+        return 0
     extra = dict(kv.split("=", 1) for kv in args.set)
-    rows = []
     for dim in [int(d) for d in args.dims.split(",")]:
         for size in [float(s) for s in args.sizes.split(",")]:
-            rows.append(bench_case(dim, size, viscosity=args.viscosity, steps=args.steps,
-                                   repeats=args.repeats, extra=extra))
-            print(f"  dim {dim} N {rows[-1]['n']}: {rows[-1]['rate']:.3g} particle-steps/s",
-                  flush=True)
-    meta = {"machine": f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores",
-            "arch": info["arch"], "precision": info["precision"],
-            "viscosity": args.viscosity, "version": __version__}
+            row = bench_case(dim, size, viscosity=args.viscosity, steps=args.steps,
+                             repeats=args.repeats, extra=extra)
+            row.update(arch=args.arch, precision=args.precision)
+            print("ROW " + json.dumps(row), flush=True)
+    return 0
+
+
+def _spawn(arch, precision, dims, sizes, args, cache_dir, steps=None, repeats=None):
+    cmd = [sys.executable, "-m", "taichi_sph", "bench", "--worker", "--arch", arch,
+           "--precision", precision, "--dims", dims, "--sizes", sizes,
+           "--viscosity", args.viscosity, "--steps", str(steps or args.steps),
+           "--repeats", str(repeats or args.repeats), "--cache-dir", cache_dir]
+    if args.set:
+        cmd += ["--set", *args.set]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, text=True)
+    rows, skipped = [], []
+    for line in proc.stdout:
+        if line.startswith("ROW "):
+            rows.append(json.loads(line[4:]))
+            r = rows[-1]
+            print(f"  {arch} {precision} dim {r['dim']} N {r['n']}: {r['rate']:.3g} "
+                  f"particle-steps/s", flush=True)
+        elif line.startswith("SKIP "):
+            skipped.append(json.loads(line[5:]))
+    proc.wait()
+    if proc.returncode:
+        raise RuntimeError(f"benchmark worker for {arch}/{precision} failed "
+                           f"(exit {proc.returncode})")
+    return rows, skipped
+
+
+def main(argv=None) -> int:
+    from . import __version__
+    ap = argparse.ArgumentParser(prog="taichi-sph bench")
+    ap.add_argument("--sizes", default="1e4,1e5,1e6")
+    ap.add_argument("--dims", default="1,2,3")
+    ap.add_argument("--archs", default="cpu,vulkan,cuda",
+                    help="backends, each in its own process; absent ones are skipped")
+    ap.add_argument("--precisions", default="f32,f64")
+    ap.add_argument("--gpu-sizes", default="1e4,1e5",
+                    help="sizes on vulkan/cuda/metal (where Vulkan is Mesa's lavapipe, a "
+                         "CPU emulation, 1e6 takes minutes per step)")
+    ap.add_argument("--jit-archs", default="cpu,vulkan",
+                    help="backends for the --jit table (f32)")
+    ap.add_argument("--viscosity", default="mg83")
+    ap.add_argument("--steps", type=int, default=20, help="timed steps (fewer for large N)")
+    ap.add_argument("--repeats", type=int, default=2)
+    ap.add_argument("--set", nargs="*", default=[], help="extra KEY=VALUE scene keys")
+    ap.add_argument("--jit", action="store_true", help="also time compilation, cold and warm")
+    ap.add_argument("--out", default=None)
+    ap.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
+    ap.add_argument("--arch", default="cpu", help=argparse.SUPPRESS)
+    ap.add_argument("--precision", default="f32", help=argparse.SUPPRESS)
+    ap.add_argument("--cache-dir", default=None, help=argparse.SUPPRESS)
+    args = ap.parse_args(argv)
+    if args.worker:
+        return _worker(args)
+    rows, skipped, jit = [], [], []
+    with tempfile.TemporaryDirectory(prefix="taichi_sph_bench_") as tmp:
+        for arch in args.archs.split(","):
+            for prec in args.precisions.split(","):
+                cache = os.path.join(tmp, f"{arch}_{prec}")
+                sizes = args.sizes if arch == "cpu" else args.gpu_sizes
+                r, s = _spawn(arch, prec, args.dims, sizes, args, cache)
+                rows += r
+                skipped += s
+                if args.jit and r and prec == "f32" and arch in args.jit_archs.split(","):
+                    for dim in args.dims.split(","):
+                        cold_dir = os.path.join(tmp, f"jit_{arch}_{prec}_{dim}")
+                        cold, _ = _spawn(arch, prec, dim, "1e4", args, cold_dir, 2, 1)
+                        warm, _ = _spawn(arch, prec, dim, "1e4", args, cold_dir, 2, 1)
+                        jit.append({"arch": arch, "precision": prec, "dim": int(dim),
+                                    "cold": cold[0]["first_step_s"],
+                                    "warm": warm[0]["first_step_s"]})
+    meta = {"machine": machine(), "viscosity": args.viscosity, "version": __version__,
+            "extra": "".join(f", {kv}" for kv in args.set)}
     text = table(rows, meta)
+    if jit:
+        text += "\n" + jit_table(jit)
+    for s in skipped:
+        text += f"\nSkipped {s['arch']} {s['precision']}: {s['why']}\n"
     print(text)
     if args.out:
         with open(args.out, "w") as f:

@@ -36,7 +36,7 @@ def _add_run_args(p: argparse.ArgumentParser) -> None:
                    help="scene keyword or physics tunable (repeatable)")
     p.add_argument("--arch", default="cpu",
                    help="cpu | cuda | vulkan | metal | gpu (default cpu)")
-    p.add_argument("--precision", default="f64", help="f32 | f64 (default f64)")
+    p.add_argument("--precision", default=None, help="f32 | f64 (default: f64 on cpu, f32 on GPUs)")
     p.add_argument("--out", default=None, help="output folder (default runs/SCENE)")
     p.add_argument("--figure", action="store_true", help="write the scene's figure at the end")
     p.add_argument("--resume", default=None, metavar="DIR",
@@ -140,7 +140,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--set", action="append", nargs="+", metavar="KEY=VALUE",
                    help="scene keyword or physics tunable (repeatable)")
     p.add_argument("--arch", default="cpu", help="cpu | cuda | vulkan | metal | gpu")
-    p.add_argument("--precision", default="f64", help="f32 | f64 (default f64)")
+    p.add_argument("--precision", default=None, help="f32 | f64 (default: f64 on cpu, f32 on GPUs)")
     p.add_argument("--threads", type=int, default=None, help="CPU threads")
     p.add_argument("--size", default="960x540", help="frame WIDTHxHEIGHT (default 960x540)")
     p.add_argument("--paused", action="store_true", help="start paused")

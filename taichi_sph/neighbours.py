@@ -73,6 +73,7 @@ class Grid(_Box):
         self.cell_h = state.array(self.max_cells, per_particle=rsize * per_cell)  # largest h
         # largest h of the cells whose symmetric reach touches each cell
         self.h_near = state.array(self.max_cells, per_particle=rsize * per_cell)
+        self.h_tmp = state.array(self.max_cells, per_particle=rsize * per_cell)
         self.h_all = state.scalar()                                          # of all
         self.zeta_near = state.scalar()
         self.ncell_np = np.ones(self.dim, dtype=np.int64)
@@ -183,15 +184,27 @@ class Grid(_Box):
 
     def update_cell_h(self, zeta: float = 1.0) -> None:
         """Largest h per cell and overall (after the density pass changed h), and per
-        cell the largest h of any cell that a symmetric search of reach zeta max(h_a, h_b)
-        must visit from it; `zeta` is the one `for_each_pair_neighbour` is called with."""
+        cell an upper bound of the h of any particle that a symmetric search of reach
+        zeta max(h_a, h_b) must meet from there; `zeta` is the one
+        `for_each_pair_neighbour` is called with."""
         if self._zeta_near != zeta:           # host copy: no device read per step
             self._zeta_near = zeta
             self.zeta_near[None] = zeta
-        self._update_cell_h()
+        self._cell_h()
+        # h_near = max of cell_h over the cells within w_k = ceil(zeta h_all / cs_k) on
+        # every axis: a pair (a, b) with |x_ab| < zeta h_b <= zeta h_all has b's cell
+        # within w_k cells of a's, so a search from a's cell with radius
+        # zeta max(h_a, h_near) meets b.  A separable max filter, one axis at a time;
+        # max is order-free, so the result does not depend on thread timing.
+        src = self.cell_h
+        bufs = [self.h_near, self.h_tmp] if self.dim % 2 else [self.h_tmp, self.h_near]
+        for k in range(self.dim):
+            dst = bufs[k % 2]
+            self._max_filter(src, dst, k)
+            src = dst
 
     @ti.kernel
-    def _update_cell_h(self):
+    def _cell_h(self):
         ncells = 1
         for k in ti.static(range(self.dim)):
             ncells *= self.ncell[None][k]
@@ -201,49 +214,41 @@ class Grid(_Box):
             for a in range(self.start[c], self.start[c + 1]):
                 hm = ti.max(hm, self.s.h[self.perm[a]])
             self.cell_h[c] = hm
-            self.h_near[c] = hm
             ti.atomic_max(self.h_all[None], hm)
-        # scatter each cell's h to every cell within its reach zeta h_max: a pair (a, b)
-        # with |x_ab| < zeta h_b has b's cell within that reach of x_a, so a search from
-        # a's cell of radius zeta max(h_a, h_near) meets b (max is order-free: the result
-        # does not depend on thread timing)
-        for c in range(ncells):
-            hm = self.cell_h[c]
-            if hm > 0.0:
-                reach = self.zeta_near[None] * hm
-                cc = self.unlinear(c)
-                lo = ti.Vector([0] * self.dim)
-                hi = ti.Vector([0] * self.dim)
-                for k in ti.static(range(self.dim)):
-                    nk = self.ncell[None][k]
-                    w = ti.cast(ti.ceil(reach / self.cell_size[None][k]), ti.i32)
-                    lo[k] = cc[k] - w
-                    hi[k] = cc[k] + w
-                    if ti.static(self.periodic[k]):
-                        if hi[k] - lo[k] + 1 >= nk:
-                            lo[k] = 0
-                            hi[k] = nk - 1
-                    else:
-                        lo[k] = ti.max(lo[k], 0)
-                        hi[k] = ti.min(hi[k], nk - 1)
-                for cell in ti.grouped(ti.ndrange(*[(lo[k], hi[k] + 1)
-                                                    for k in range(self.dim)])):
-                    cj = ti.Vector([0] * self.dim)
-                    for k in ti.static(range(self.dim)):
-                        cj[k] = cell[k]
-                        if ti.static(self.periodic[k]):
-                            nk = self.ncell[None][k]
-                            cj[k] = (cell[k] % nk + nk) % nk
-                    ti.atomic_max(self.h_near[self.linear(cj)], hm)
 
-    @ti.func
-    def unlinear(self, idx):
-        c = ti.Vector([0] * self.dim)
-        rest = idx
+    @ti.kernel
+    def _max_filter(self, src: ti.template(), dst: ti.template(), axis: ti.template()):
+        ncells = 1
         for k in ti.static(range(self.dim)):
-            c[k] = rest % self.ncell[None][k]
-            rest = rest // self.ncell[None][k]
-        return c
+            ncells *= self.ncell[None][k]
+        nk = self.ncell[None][axis]
+        w = ti.cast(ti.ceil(self.zeta_near[None] * self.h_all[None]
+                            / self.cell_size[None][axis]), ti.i32)
+        stride = 1
+        for k in ti.static(range(axis)):
+            stride *= self.ncell[None][k]
+        for c in range(ncells):
+            ck = (c // stride) % nk
+            base = c - ck * stride
+            lo = ck - w
+            hi = ck + w
+            if ti.static(self.periodic[axis]):
+                if hi - lo + 1 >= nk:
+                    lo = 0
+                    hi = nk - 1
+            else:
+                lo = ti.max(lo, 0)
+                hi = ti.min(hi, nk - 1)
+            hm = src[c]
+            for q in range(lo, hi + 1):
+                qq = q
+                if ti.static(self.periodic[axis]):
+                    if qq < 0:
+                        qq += nk
+                    elif qq >= nk:
+                        qq -= nk
+                hm = ti.max(hm, src[base + qq * stride])
+            dst[c] = hm
 
     @ti.func
     def for_each_neighbour(self, i, rmax, pair_fn: ti.template(), acc: ti.template()):

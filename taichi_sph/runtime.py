@@ -16,14 +16,17 @@ class BackendError(RuntimeError):
     """The requested backend cannot be started on this machine."""
 
 
-def init(arch: str = "cpu", precision: str = "f64", threads: int | None = None,
+def init(arch: str = "cpu", precision: str | None = "f64", threads: int | None = None,
          debug: bool = False, **kw) -> dict:
     """(Re)start Taichi on `arch` with default float type `precision`.
 
     Re-initialising resets every field and kernel, so call it between runs
     that need another arch or precision, never in the middle of a run.
+    precision None: f64 on the cpu backend, f32 on GPUs (where f64 is slow or absent).
     Returns {"arch": actual arch name, "precision": ...}.
     """
+    if precision is None:
+        precision = "f64" if arch == "cpu" else "f32"
     if arch not in ARCHS:
         raise BackendError(f"unknown arch {arch!r}; choose one of {', '.join(ARCHS)}")
     if precision not in ("f32", "f64"):

@@ -154,3 +154,21 @@ def test_periodic_box_too_small_is_a_clear_error(ti_cpu):
     sim = Simulation(Physics(dim=1, periodic=(True,)), parts, [1.0])
     with pytest.raises(FloatingPointError, match="periodic box is too small"):
         sim.start()
+
+
+def test_fields_left_out_of_cell_order_give_the_same_bits(ti_cpu):
+    """Between reorders the loops reach particles through the sort's permutation: the
+    neighbour order, and so every sum, must not depend on where the fields sit."""
+    from taichi_sph.engine import Simulation
+    from taichi_sph.scene import build_scene
+    sc = build_scene("sod", {"n": 120, "viscosity": "cd10"})
+    out = []
+    for every in (1, 7):
+        with Simulation(sc.physics, sc.particles, sc.box) as sim:
+            sim.reorder_every = every
+            sim.start()
+            for _ in range(12):
+                sim.step()
+            out.append(sim.arrays())
+    for name in ("x", "v", "u", "h", "rho", "alpha"):
+        assert np.array_equal(out[0][name], out[1][name]), name

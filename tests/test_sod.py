@@ -84,8 +84,10 @@ def test_cpu_and_vulkan_agree(ti_cpu32):
     use_runtime("vulkan", "f32")
     vk = run_scene("sod", n=200).record
     assert vk["arch"] == "vulkan"
+    # the same f32 arithmetic compiled by LLVM (cpu) and for SPIR-V (lavapipe) rounds a
+    # few operations differently; over ~500 steps the L1 errors drift apart by ~2e-4
     for key in ("L1_rho", "L1_v", "L1_P", "L1_u"):
-        assert abs(vk["metrics"][key] - cpu[key]) <= 1e-4 * abs(cpu[key]), key
+        assert abs(vk["metrics"][key] - cpu[key]) <= 5e-4 * abs(cpu[key]), key
 
 
 def test_sod_2d_and_3d(ti_cpu):

@@ -80,7 +80,7 @@ class CullenDehnen2010(ViscosityModel):
         self.divv_prev = None
         if self.opt_form == "fd":
             self.divv_prev = s.add("cd10_divv_prev", restart=True)
-        self.Acc2 = ti.types.struct(R=s.real, vsig=s.real)
+        self.Acc2 = ti.types.struct(R=s.real, vsig=s.real, ih=s.real)
 
     def initialise(self) -> None:
         self.s.set("alpha", float(self.values[self.opt_initial]))
@@ -90,7 +90,7 @@ class CullenDehnen2010(ViscosityModel):
     # ---- second neighbour pass: R_a (eq. 17) and v_sig,a ----
     @ti.func
     def pass2_init(self, i):
-        return self.Acc2(R=0.0, vsig=self.s.c[i])
+        return self.Acc2(R=0.0, vsig=self.s.c[i], ih=1.0 / self.s.h[i])
 
     @ti.func
     def pass2_radius(self, i):
@@ -98,6 +98,7 @@ class CullenDehnen2010(ViscosityModel):
 
     @ti.func
     def pass2_pair(self, i, j, dx, r2, acc: ti.template()):
+        # sum of sgn m_b f(q); the normalisation sigma / h_a^d of W is applied in finish
         r = ti.sqrt(r2)
         div_j = self.s.grad_v[j].trace()
         sgn = 0.0
@@ -105,7 +106,7 @@ class CullenDehnen2010(ViscosityModel):
             sgn = 1.0
         elif div_j < 0.0:
             sgn = -1.0
-        acc.R += sgn * self.s.m[j] * self.kernel.W(r, self.s.h[i])
+        acc.R += sgn * self.s.m[j] * self.kernel.f(r * acc.ih)
         if r > 0.0:
             w = (self.s.v[i] - self.s.v[j]).dot(dx) / r
             vs = 0.5 * (self.s.c[i] + self.s.c[j]) - ti.min(0.0, w)
@@ -113,7 +114,8 @@ class CullenDehnen2010(ViscosityModel):
 
     @ti.func
     def pass2_finish(self, i, acc):
-        self.R_i[i] = acc.R / self.s.rho[i]
+        w = self.kernel.sigma * ipow(acc.ih, self.dim)
+        self.R_i[i] = w * acc.R / self.s.rho[i]
         self.vsig_i[i] = acc.vsig
 
     # ---- per-particle switch: eqs. 13-16, 18, B11 ----
