@@ -2,21 +2,27 @@
 
 Grid hashing (Hockney & Eastwood 1988, ch. 8 "chaining mesh"; as used by
 SWIFT and the Taichi SPH examples):
-  1. cell index of every particle;
+  1. cell index of every particle (cells numbered with x fastest);
   2. atomic counts per cell, an exclusive prefix sum -> cell start offsets;
   3. scatter into cell order, then sort each cell by particle ID so the order
      (and therefore every floating-point sum) does not depend on thread timing;
-  4. reorder all particle fields by cell for memory locality;
-  5. a pair loop over the cells that a particle's search sphere touches (3^d
-     cells when the radius is below the cell size; more for particles whose h
-     is larger than the cell size, so one sparse region never coarsens the
-     cells of a dense one).
+     `perm` maps each slot of that order to a particle;
+  4. on request (every few builds), move all particle fields into that order for
+     memory locality; in between, the loops reach particles through `perm`, which
+     visits the same neighbours in the same order, so the results are the same bits;
+  5. a pair loop over rows of cells (fixed y, z): the cells of a row that the
+     search sphere's chord covers hold one contiguous run of slots, so a row costs
+     one range and no per-cell work.  For the symmetric force pairs the radius is
+     zeta max(h_i, h_near), h_near being the largest h of the cells around i's cell
+     (a max filter over cells), so one sparse region never widens the search of a
+     dense one far from it.
 Periodic axes wrap cells and take minimum-image separations.
 
 The neighbour loop is written once, `_loop`, with two entry points:
   for_each_neighbour(i, rmax, pair_fn, acc)     every j with |x_ij| < rmax (gather);
   for_each_pair_neighbour(i, zeta, pair_fn, acc) every j with |x_ij| < zeta max(h_i, h_j)
-      (the symmetric pairs of the force pass; cells are skipped using their largest h).
+      (the symmetric pairs of the force pass: pair_fn sees every j within
+      zeta max(h_i, h_near), a superset, and keeps the pairs its condition asks for).
 Passes supply `pair_fn(i, j, dx, r2, acc)`, called with dx = x_i - x_j (minimum
 image) and r2 = |dx|^2, for j = i too.
 """
@@ -258,11 +264,8 @@ class Grid(_Box):
     def for_each_pair_neighbour(self, i, zeta, pair_fn: ti.template(), acc: ti.template()):
         # cell_id[i] is particle i's cell at the last build (positions do not move
         # between the build and the passes)
-        if ti.static(getattr(self, "AB_OLD", False)):
-            self._loop(i, zeta * ti.max(self.s.h[i], self.h_all[None]), zeta, pair_fn, acc, True)
-        else:
-            self._loop(i, zeta * ti.max(self.s.h[i], self.h_near[self.cell_id[i]]), zeta, pair_fn,
-                       acc, True)
+        self._loop(i, zeta * ti.max(self.s.h[i], self.h_near[self.cell_id[i]]), zeta, pair_fn,
+                   acc, True)
 
     @ti.func
     def _range(self, k: ti.template(), xk, w):
