@@ -207,7 +207,8 @@ class Simulation:
 
     # ---- read-out ----
     def get(self, name: str) -> np.ndarray:
-        """A particle field as numpy ([n] or [n, dim]), in the current (cell) order."""
+        """A particle field as numpy ([n] or [n, dim]), in the current storage order (cell
+        order as of the last reorder; `arrays()` sorts by particle ID)."""
         return self.state.get(name)
 
     def arrays(self) -> dict[str, np.ndarray]:

@@ -54,17 +54,17 @@ class Tables:
         self.probes = {(name, sym): NeighbourProbe(self.st, srch, sym)
                        for name, srch in self.searches.items() for sym in (False, True)}
 
-    def table(self, search, x, radius, symmetric=False, cell=None):
+    def table(self, search, x, radius, symmetric=False, cell=None, reorder=True):
         st = self.st
         st.set("x", x)
         st.set("pid", np.arange(len(x)))
         st.set("h", radius)
         srch = self.searches[search]
         srch.configure(cell or float(radius.max()))
-        srch.build()
+        srch.build(reorder=reorder)
         srch.update_cell_h()
         probe = self.probes[(search, symmetric)]
-        probe.radius.from_numpy(st.get("h"))     # reordered with the particles
+        probe.radius.from_numpy(st.get("h"))     # in the particles' current order
         probe.probe()
         order = np.argsort(st.get("pid"))
         return probe.out.to_numpy()[order]
@@ -127,6 +127,11 @@ def test_grid_matches_allpairs(ti_cpu, rng, d, periodic):
         sym = tables.table("grid", x, radius, symmetric=True, cell=float(np.median(radius)))
         assert np.array_equal(sym, brute_force(x, radius, box, per, symmetric=True)), kind
         assert np.array_equal(tables.table("allpairs", x, radius, symmetric=True), sym), kind
+        # fields left in input order: the loops go through the sort's permutation
+        assert np.array_equal(tables.table("grid", x, radius, reorder=False), ref), kind
+        assert np.array_equal(tables.table("grid", x, radius, symmetric=True,
+                                           cell=float(np.median(radius)), reorder=False),
+                              sym), kind
 
 
 def test_reordering_is_by_cell_then_id(ti_cpu, rng):
@@ -156,6 +161,7 @@ def test_periodic_box_too_small_is_a_clear_error(ti_cpu):
         sim.start()
 
 
+@pytest.mark.slow
 def test_fields_left_out_of_cell_order_give_the_same_bits(ti_cpu):
     """Between reorders the loops reach particles through the sort's permutation: the
     neighbour order, and so every sum, must not depend on where the fields sit."""
