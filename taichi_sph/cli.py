@@ -40,7 +40,8 @@ def _add_run_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--arch", default=None,
                    help="cpu | cuda | vulkan | metal | gpu (default cpu, or the --params file's)")
     p.add_argument("--precision", default=None,
-                   help="f32 | f64 (default f64, or the --params file's)")
+                   help="f32 | f64 (default: the --params file's, else f64 on cpu, "
+                        "f32 on GPUs)")
     p.add_argument("--out", default=None, help="output folder (default runs/SCENE)")
     p.add_argument("--write-ics", default=None, metavar="FILE",
                    help="write the scene's initial conditions for SWIFT to FILE (HDF5) and "
@@ -82,7 +83,7 @@ def _cmd_run(args) -> int:
         raise ConfigError("run needs a SCENE (or --resume DIR, or --params FILE with a "
                           "scene entry)")
     arch = args.arch or run_opts.get("arch", "cpu")
-    precision = args.precision or run_opts.get("precision", "f64")
+    precision = args.precision or run_opts.get("precision")     # None: by arch
     # the runtime first: building a scene may already run Taichi (an SPH glass)
     info = runtime.init(arch, precision, threads=args.threads)
     scene = build_scene(name, sets)
@@ -165,7 +166,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--set", action="append", nargs="+", metavar="KEY=VALUE",
                    help="scene keyword or physics tunable (repeatable)")
     p.add_argument("--arch", default="cpu", help="cpu | cuda | vulkan | metal | gpu")
-    p.add_argument("--precision", default="f64", help="f32 | f64 (default f64)")
+    p.add_argument("--precision", default=None, help="f32 | f64 (default: f64 on cpu, f32 on GPUs)")
     p.add_argument("--threads", type=int, default=None, help="CPU threads")
     p.add_argument("--size", default="960x540", help="frame WIDTHxHEIGHT (default 960x540)")
     p.add_argument("--paused", action="store_true", help="start paused")
