@@ -45,15 +45,15 @@ ABS = {"shock_radius_mass_err", "shock_radius_peak_err", "rho_post_err"}
 
 # round 1: the Monaghan (1997) signal form; round 2: the MG83 mu form (beta mu^2 at
 # constant beta), added after round 1 showed the signal form ringing behind shocks
-TUNE_GRID = ([{"form": "signal", "alpha_max": a, "alpha_noise": f, "pairing": p}
+TUNE_GRID = ([{"pair_form": "signal", "alpha_max": a, "alpha_noise": f, "pairing": p}
               for a in (1.0, 2.0) for f in (0.0, 0.3, 1.0) for p in ("max", "mean")]
-             + [{"form": "mu", "alpha_max": a, "alpha_noise": f, "pairing": "max"}
+             + [{"pair_form": "mu", "alpha_max": a, "alpha_noise": f, "pairing": "max"}
                 for a in (1.0, 2.0) for f in (0.3, 1.0)]
              # round 3: an alpha floor under the switch (the reconstruction keeps it out of
              # linear flows); alpha_min = alpha_max = 1 is rosswog15 in the mu form
-             + [{"form": "mu", "alpha_max": 2.0, "alpha_noise": 1.0, "pairing": "max",
+             + [{"pair_form": "mu", "alpha_max": 2.0, "alpha_noise": 1.0, "pairing": "max",
                  "alpha_min": m} for m in (0.1, 0.3, 1.0)]
-             + [{"form": "mu", "alpha_max": 1.0, "alpha_noise": 1.0, "pairing": "max",
+             + [{"pair_form": "mu", "alpha_max": 1.0, "alpha_noise": 1.0, "pairing": "max",
                  "alpha_min": 1.0}])
 # published references shown beside the grid (not part of the choice)
 TUNE_REFERENCES = [("rosswog15", {"limiter": "minmod"}), ("cd10", {})]

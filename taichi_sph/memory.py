@@ -21,7 +21,8 @@ from .config import ConfigError
 
 # per-particle fields a model adds itself (besides the derivative products it needs)
 MODEL_FIELDS = {"mm97": 1,        # alpha
-                "cd10": 3}        # alpha, limiter R, signal speed (+1 with form=fd)
+                "cd10": 3,        # alpha, limiter R, signal speed (+1 with form=fd)
+                "recon_cd": 3}    # the same switch as cd10
 BALSARA_FIELDS = 1
 BALSARA_NEEDS = frozenset({"div_v", "curl_v"})
 
@@ -30,7 +31,7 @@ def _needs(physics) -> set:
     from .conduction import conductivity_class
     from .viscosity import viscosity_class
     needs = set(viscosity_class(physics.viscosity).needs)
-    if physics.viscosity == "cd10" and physics.viscosity_params.get("form") == "fd":
+    if physics.viscosity in ("cd10", "recon_cd") and physics.viscosity_params.get("form") == "fd":
         needs = {"grad_v"}
     needs |= set(conductivity_class(physics.conductivity).needs)
     if physics.balsara:
@@ -51,7 +52,7 @@ def bytes_per_particle(physics, precision: str = "f64", has_frozen: bool = False
         shapes[key] = shapes.get(key, 0) + count
 
     add(4, (d,))                  # x, v, vh, a
-    add(9)                        # m, u, uh, du, h, rho, P, c, vsig
+    add(10)                       # m, u, uh, du, h, rho, P, c, vsig, pterm
     add(1, integer=True)          # pid
     if physics.h_mode == "adaptive":
         add(1)                    # omega
@@ -64,7 +65,7 @@ def bytes_per_particle(physics, precision: str = "f64", has_frozen: bool = False
     if physics.viscosity != "none":
         add(2)                    # du_av, u_av
     extra = MODEL_FIELDS.get(physics.viscosity, 0)
-    if physics.viscosity == "cd10" and physics.viscosity_params.get("form") == "fd":
+    if physics.viscosity in ("cd10", "recon_cd") and physics.viscosity_params.get("form") == "fd":
         extra += 1
     add(extra + (BALSARA_FIELDS if physics.balsara else 0))
     def size(shape, integer):
@@ -75,8 +76,13 @@ def bytes_per_particle(physics, precision: str = "f64", has_frozen: bool = False
 
     fields = sum(count * size(*key) for key, count in shapes.items())
     scratch = sum(size(*key) for key in shapes)          # one buffer per shape and type
-    per_cell = max(64, n) / n if n else 1.0              # grid cells per particle
-    grid = 4 + 4 + (4 + 4 + r) * per_cell                # cell id, perm; count, start, cell h
+    from .neighbours import CELLS_PER_PARTICLE_INV
+    if n:
+        per_cell = max(64, n // CELLS_PER_PARTICLE_INV) / n     # grid cells per particle
+    else:
+        per_cell = 1.0 / CELLS_PER_PARTICLE_INV
+    # cell id, perm; per cell: count, start, and three h bounds (cell, neighbourhood, scratch)
+    grid = 4 + 4 + (4 + 4 + 3 * r) * per_cell
     total = fields + scratch + grid
     if guard:
         total += fields + 4                              # last good copy + flags

@@ -60,13 +60,19 @@ class _Box:
         return dx
 
 
+CELLS_PER_PARTICLE_INV = 2      # at most one cell per this many particles
+
+
 @ti.data_oriented
 class Grid(_Box):
     """Cell grid over the box [0, box_k] for `state`; `periodic` per axis."""
 
     def __init__(self, state, box, periodic, max_cells: int | None = None):
         super().__init__(state, box, periodic)
-        self.max_cells = int(max_cells or max(64, self.n))
+        # a cell is about one kernel support wide, so it holds >= 2 particles in 1D
+        # (>= 4 in 2D, >= 10 in 3D) where h is near its mean: N/2 cells are enough,
+        # and a finer request is coarsened (`configure`)
+        self.max_cells = int(max_cells or max(64, self.n // CELLS_PER_PARTICLE_INV))
         real = state.real
         self.cell_size = state.scalar(shape=(self.dim,))
         self.ncell = state.scalar(ti.i32, shape=(self.dim,))

@@ -18,22 +18,28 @@ from different sides, and each leaves the other effect in place:
     with a constant alpha = 1 it dissipates every disagreement at full
     strength, in a converging flow as much as at a shock.
 recon_cd applies the viscosity to the reconstructed jump and scales it by the
-switched alpha:
-    w^R_ab   = v^R_ab . x_ab / r_ab,  v^R_ab = v_ab - 1/2 Phi_ab [(grad v)_a + (grad v)_b] . x_ab
-    Pi_ab    = -alpha_ab v_sig,ab w^R_ab / (rho_a + rho_b)    for w^R_ab < 0,
-    v_sig,ab = c_a + c_b - beta w^R_ab                        (Monaghan 1997, JCP 136, 298)
+switched alpha.  For an approaching pair (v^R_ab . x_ab < 0):
+    v^R_ab = v_ab - 1/2 Phi_ab [(grad v)_a + (grad v)_b] . x_ab      (MAGMA2 eq. 17)
+    alpha_ab = max(alpha_a, alpha_b, alpha_noise (1 - Phi_ab))
+  pair_form "mu" (default; Monaghan & Gingold 1983, JCP 52, 374, eq. 4.1):
+    mu_ab = h_ab v^R_ab . x_ab / (r^2 + eps h_ab^2),
+    Pi_ab = (-alpha_ab c_ab mu_ab + beta mu_ab^2) / rho_ab   (beta constant)
+  pair_form "signal" (Monaghan 1997, JCP 136, 298, eqs. 4.6-4.7):
+    w^R = v^R_ab . x_ab / r,  Pi_ab = -alpha_ab (c_a + c_b - beta w^R) w^R / (rho_a + rho_b)
 with alpha_a evolved exactly as in `cd10` (same detector, limiter, decay and
-parameters: this class inherits them), and
-    alpha_ab = max(alpha_a, alpha_b)       (pairing "max", default) or their mean ("mean").
-The maximum lets a pair dissipate as soon as either particle sees the shock,
-so the front is caught one particle earlier than with the mean; the
-reconstruction then keeps the pair term from acting on the smooth part of
-the flow on either side of it.  A noise floor alpha_noise (default 0.1) acts
+parameters: this class inherits them) between alpha_min and alpha_max, and
+pairing "max" (default) or "mean" of alpha_a, alpha_b.  The noise floor acts
 only where the reconstruction gives up (Phi_ab = 0: slopes of opposite sign,
-i.e. particle-scale noise such as post-shock ringing):
-    alpha_ab = max(alpha_ab, alpha_noise (1 - Phi_ab)),
-so ringing behind a shock keeps being damped after alpha_a has decayed,
-while linear flows (Phi = 1) see no floor at all.
+i.e. particle-scale noise such as post-shock ringing); linear flows (Phi = 1)
+see no floor.
+
+Defaults (tuned on Sod n = 200 and the thesis tube n = 100, docs/proposed.md):
+mu form, alpha_min = 1, alpha_max = 2, alpha_noise = 1, max pairing, minmod.
+The tuning drove the floor to alpha_min = 1 (lower floors let the shock tubes
+ring 1.5-3x more than MG83), so by default the switch only raises alpha above
+the constant alpha = 1 of `rosswog15` -- to alpha_max = 2 at shocks -- and
+the noise floor never binds; `--set alpha_min=0` gives the fully switched
+variant.
 
 All pair quantities are symmetric in a <-> b (Phi_ab is, by the symmetric
 limiters), so momentum and energy stay conserved pair by pair.
@@ -65,7 +71,7 @@ class ReconstructedCD(Reconstruction, CullenDehnen2010):
         "limiter": Param("minmod", "slope limiter Phi(A_ab)", choices=("van_leer", "minmod")),
         "eta_damping": Param(True, "close-pair factor of MAGMA2 eq. 23 on Phi_ab"),
         "pairing": Param("max", "alpha_ab from alpha_a, alpha_b", choices=("max", "mean")),
-        "form": Param("mu", "pair form: mu (MG83, beta mu^2 at constant beta) or signal "
+        "pair_form": Param("mu", "pair form: mu (MG83, beta mu^2 at constant beta) or signal "
                             "(Monaghan 1997, beta term scaled by alpha)",
                       choices=("mu", "signal")),
         "eps": Param(0.01, "singularity guard eps in r^2 + eps h^2 (mu form)", lo=1e-6, hi=1.0),
@@ -87,7 +93,7 @@ class ReconstructedCD(Reconstruction, CullenDehnen2010):
         alpha_ab = ti.max(alpha_ab, self.alpha_noise[None] * (1.0 - phi))
         pi_ab = 0.0 * w
         vsig = self.s.c[i] + self.s.c[j]
-        if ti.static(self.opt_form == "signal"):
+        if ti.static(self.opt_pair_form == "signal"):
             pi_ab, vsig = signal_form(self.s, i, j, w, alpha_ab, self.beta[None])
         elif w < 0.0:
             pi_ab, vsig = mu_form(self.s, i, j, w * r, r, alpha_ab, self.beta[None],
