@@ -229,6 +229,19 @@ CONTROL_CASES = (
 )
 
 
+# (case label, model) -> what the matrix found; `make stress` expects these to fail
+# (strict: a fix shows up as an unexpected pass) and the README reports them
+KNOWN_FAILURES = {
+    ("Colliding flows 2D Mach 10", "cd10"):
+        "particles pair (min r/h 0.030): alpha starts at alpha_min = 0 and the switch rises "
+        "only after the streams have met; passes with initial=alpha_max",
+    ("Colliding flows 2D Mach 100", "cd10"):
+        "particles pair (min r/h 0.0034), as at Mach 10; passes with initial=alpha_max",
+    ("Colliding flows 2D Mach 100", "m97"):
+        "particles pair (min r/h 0.038) at Mach 100",
+}
+
+
 def matrix(cases=STRESS_CASES, models=VISCOSITIES_FOR_SHOCKS):
     """(label, scene, overrides with the model) for every case and model."""
     return [(label, name, {**ov, "viscosity": model})

@@ -82,10 +82,18 @@ def test_hard_case_tiny(ti_cpu, name, overrides):
 
 # ---- the full matrix (make stress) ----
 
+def _matrix_params():
+    out = []
+    for lab, name, ov in stability.matrix():
+        known = stability.KNOWN_FAILURES.get((lab, ov["viscosity"]))
+        marks = [pytest.mark.xfail(strict=True, reason=known)] if known else []
+        out.append(pytest.param(lab, name, ov, marks=marks,
+                                id=f"{lab}-{ov['viscosity']}".replace(" ", "_")))
+    return out
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("label,name,overrides", stability.matrix(),
-                         ids=[f"{lab}-{ov['viscosity']}".replace(" ", "_")
-                              for lab, _, ov in stability.matrix()])
+@pytest.mark.parametrize("label,name,overrides", _matrix_params())
 def test_stability_matrix(ti_cpu, label, name, overrides):
     res = check_case(name, overrides)
     _record(res, label, overrides, control=False)
