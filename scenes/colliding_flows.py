@@ -170,7 +170,12 @@ def colliding_flows(n: int = 0, dim: int = 1, viscosity: str = "mg83", t_end: fl
     # eta = 1.2 sample that anisotropic layer poorly (rho 14 % low at n = 100);
     # 4/3 of the kernel's eta (1.6, ~32 neighbours, for the cubic spline) brings
     # it within 4 % (`--set eta=` overrides)
-    eta = spec.eta * (SLAB_ETA_SCALE_2D if (geometry == "slab" and dim == 2) else 1.0)
+    eta = spec.eta
+    if geometry == "slab" and dim == 2:
+        # ... as far as the periodic width allows: h stays below width / (2 zeta) with
+        # room for the 1.7x growth in the end rarefactions (so 8 rows keep the default)
+        width_rows = rows or DEFAULT_ROWS[dim]
+        eta = max(spec.eta, min(spec.eta * SLAB_ETA_SCALE_2D, 0.3 * width_rows / spec.zeta))
     physics = Physics(dim=dim, periodic=(geometry == "clouds",) + (True,) * (dim - 1),
                       gamma=gamma, kernel=kernel, viscosity=viscosity,
                       eta=eta if eta != spec.eta else 0.0,
