@@ -83,7 +83,8 @@ def _cmd_run(args) -> int:
         raise ConfigError("run needs a SCENE (or --resume DIR, or --params FILE with a "
                           "scene entry)")
     arch = args.arch or run_opts.get("arch", "cpu")
-    precision = args.precision or run_opts.get("precision")     # None: by arch
+    precision = (args.precision or run_opts.get("precision")
+                 or ("f64" if arch == "cpu" else "f32"))           # f32 by default on GPUs
     # the runtime first: building a scene may already run Taichi (an SPH glass)
     info = runtime.init(arch, precision, threads=args.threads)
     scene = build_scene(name, sets)
