@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from conftest import run_scene
+from taichi_sph.config import ConfigError
 from taichi_sph.engine import Particles, Simulation
 from taichi_sph.physics import Physics
 from taichi_sph.runner import run
@@ -92,6 +93,7 @@ FIELDS = {
     "mm97": {"du_av", "u_av", "alpha", "div_v"},
     "cd10": {"du_av", "u_av", "alpha", "grad_v", "div_a", "cd10_R", "cd10_vsig"},
     "rosswog15": {"du_av", "u_av", "grad_v"},
+    "recon_cd": {"du_av", "u_av", "alpha", "grad_v", "div_a", "cd10_R", "cd10_vsig"},
 }
 
 
@@ -101,9 +103,13 @@ def test_only_the_fields_a_model_needs(ti_cpu, model):
     core = set(Simulation(ph.with_overrides(viscosity="none"), parts, [1, 1]).state.fields)
     fields = set(Simulation(ph, parts, [1.0, 1.0]).state.fields)
     assert fields - core == FIELDS[model]
-    ph_b = dataclasses.replace(ph, balsara=True)
-    fb = set(Simulation(ph_b, parts, [1.0, 1.0]).state.fields)
-    assert fb - fields == {"balsara", "div_v", "curl_v"} - fields
+    if model == "none":             # nothing for the switch to scale: refused
+        with pytest.raises(ConfigError, match="balsara=true and viscosity=none"):
+            dataclasses.replace(ph, balsara=True)
+    else:
+        ph_b = dataclasses.replace(ph, balsara=True)
+        fb = set(Simulation(ph_b, parts, [1.0, 1.0]).state.fields)
+        assert fb - fields == {"balsara", "div_v", "curl_v"} - fields
     ph_c = ph.with_overrides(conductivity="price08")
     assert set(Simulation(ph_c, parts, [1.0, 1.0]).state.fields) == fields
 
