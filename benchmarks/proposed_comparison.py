@@ -165,7 +165,13 @@ def compare(path, only, models, with_cost):
                           {**ov, "viscosity": model, **extra}))
     rows = run_cases(cases, path)
     labels = [label(m, e) for m, e in models]
-    per_step = cost_per_step(models) if with_cost else {}
+    per_step = {}
+    if with_cost:                      # measured once, kept beside the rows
+        cost_file = path.with_name("cost.json")
+        per_step = json.loads(cost_file.read_text()) if cost_file.exists() else {}
+        if not all(label(m, e) in per_step for m, e in models):
+            per_step = cost_per_step(models)
+            cost_file.write_text(json.dumps(per_step, indent=1))
     head = ("| problem (score) | " + " | ".join(labels) + " | best published | recon_cd |")
     lines = [head, "|---" * (len(labels) + 3) + "|"]
     verdicts = {}
@@ -181,10 +187,10 @@ def compare(path, only, models, with_cost):
         if pub and vals.get("recon_cd") is not None:
             best_lab = (min if lower else max)(pub, key=pub.get)
             b, p = pub[best_lab], vals["recon_cd"]
-            ratio = (p / b) if lower else (b / p if p else float("inf"))
-            if b == 0:
-                verdict = "=" if p == 0 else "-"
+            if b == 0 or p == 0:           # e.g. no interpenetration at all
+                verdict = "=" if p == b else ("+" if (p < b) == lower else "-")
             else:
+                ratio = (p / b) if lower else (b / p)
                 verdict = "+" if ratio < 0.95 else "=" if ratio <= 1.05 else "-"
             cells.append(f"{best_lab} {b:.3g}")
         else:
