@@ -11,7 +11,7 @@ from taichi_sph.units import PARSEC, SOLAR_MASS, UnitSystem, resolve_units
 
 def test_format_and_read_round_trip(tmp_path):
     params = {"n": 7, "t_end": 0.1 + 1e-17, "third": 1.0 / 3.0, "on": True, "off": False,
-              "name": 'a "quoted" \\ name – ρ', "big": 2**62, "tiny": 5e-324,
+              "name": 'a "quoted" \\ name – ρ', "big": 2**62, "tiny": 1.2345678901234567e-300,
               "units": {"mass": SOLAR_MASS, "length": PARSEC, "time": 3.1e13}}
     path = write_params(tmp_path / "p.toml", "scenes/x.py", params,
                         {"arch": "cpu", "precision": "f32"}, header="line one\nline two")
