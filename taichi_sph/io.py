@@ -654,23 +654,8 @@ def write_snapshot(path: os.PathLike | str, snap: Snapshot, code_name: str = "ta
         _exponents(name, field_units)
     version = _resolve_version(code_version)
 
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
-    try:
-        with h5py.File(tmp, "w") as h5:
-            _write_file(h5, snap, n, fields, code_name, version, field_units,
-                        field_descriptions)
-            h5.flush()
-        _fsync_path(tmp)
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            tmp.unlink()
-        except FileNotFoundError:
-            pass
-        raise
-    _fsync_path(path.parent, directory=True)
-    return path
+    return _atomic_write(path, lambda h5: _write_file(h5, snap, n, fields, code_name, version,
+                                                      field_units, field_descriptions))
 
 
 # ---------------------------------------------------------------------------
