@@ -41,8 +41,10 @@ bench-pysph: setup
 	[ -x $(BENCH_VENV)/bin/pysph ] || { $(PYTHON) -m venv $(BENCH_VENV) && $(BENCH_VENV)/bin/pip install -q pysph; }
 	$(PY) benchmarks/pysph_side_by_side.py --pysph-python $(BENCH_VENV)/bin/python --out media/pysph_side_by_side.md
 
+# what the README shows: figures, movies and stills, then the accuracy-vs-cost study
 media: setup
 	$(PY) tools/make_media.py
+	$(PY) -m taichi_sph study --out media/study
 
 study: setup
 	$(PY) -m taichi_sph study --out media/study
