@@ -19,10 +19,6 @@ import os
 
 from .config import ConfigError
 
-# per-particle fields a model adds itself (besides the derivative products it needs)
-MODEL_FIELDS = {"mm97": 1,        # alpha
-                "cd10": 3,        # alpha, limiter R, signal speed (+1 with form=fd)
-                "recon_cd": 3}    # the same switch as cd10
 BALSARA_FIELDS = 1
 BALSARA_NEEDS = frozenset({"div_v", "curl_v"})
 
@@ -30,9 +26,7 @@ BALSARA_NEEDS = frozenset({"div_v", "curl_v"})
 def _needs(physics) -> set:
     from .conduction import conductivity_class
     from .viscosity import viscosity_class
-    needs = set(viscosity_class(physics.viscosity).needs)
-    if physics.viscosity in ("cd10", "recon_cd") and physics.viscosity_params.get("form") == "fd":
-        needs = {"grad_v"}
+    needs = set(viscosity_class(physics.viscosity).layout(physics.viscosity_params)[0])
     needs |= set(conductivity_class(physics.conductivity).needs)
     if physics.balsara:
         needs |= BALSARA_NEEDS
@@ -64,9 +58,8 @@ def bytes_per_particle(physics, precision: str = "f64", has_frozen: bool = False
         add(1, (d, d))
     if physics.viscosity != "none":
         add(2)                    # du_av, u_av
-    extra = MODEL_FIELDS.get(physics.viscosity, 0)
-    if physics.viscosity in ("cd10", "recon_cd") and physics.viscosity_params.get("form") == "fd":
-        extra += 1
+    from .viscosity import viscosity_class
+    extra = viscosity_class(physics.viscosity).layout(physics.viscosity_params)[1]
     add(extra + (BALSARA_FIELDS if physics.balsara else 0))
     def size(shape, integer):
         elems = 1

@@ -97,6 +97,7 @@ MEMORY_CASES = [
     ("sod", dict(n=40, dim=3, rows=4, viscosity="cd10", conductivity="price08")),
     ("sod", dict(n=100, viscosity="mm97", balsara=True)),
     ("sod", dict(n=100, viscosity="cd10", form="fd")),
+    ("sod", dict(n=100, viscosity="recon_cd")),
     ("sedov", dict(n=8, dim=2, viscosity="rosswog15")),
     ("noh", dict(n=8, dim=2, viscosity="none", h_mode="fixed")),
     ("kelvin_helmholtz", dict(n=16, viscosity="m97")),

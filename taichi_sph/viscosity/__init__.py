@@ -32,6 +32,14 @@ class ViscosityModel:
     has_update = False
     has_pass2 = False
     alpha_field = False        # True when the model keeps a per-particle alpha
+    n_fields = 0               # per-particle fields `allocate` registers
+
+    @classmethod
+    def layout(cls, values: dict) -> tuple[frozenset, int]:
+        """(derivative products needed, per-particle fields registered) for these
+        parameter values: what `allocate` will do, known before anything is
+        allocated (`taichi_sph.memory`)."""
+        return frozenset(cls.needs), cls.n_fields
 
     def __init__(self, state, physics, values: dict):
         self.s = state

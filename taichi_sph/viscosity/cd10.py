@@ -68,10 +68,16 @@ class CullenDehnen2010(ViscosityModel):
 
     needs = frozenset({"grad_v", "div_a"})     # "fd" drops div_a (set per instance)
 
+    @classmethod
+    def layout(cls, values: dict) -> tuple[frozenset, int]:
+        # alpha, R, v_sig; "fd" keeps (div v)^(n-1) instead of needing div a
+        if values.get("form") == "fd":
+            return frozenset({"grad_v"}), 4
+        return frozenset(cls.needs), 3
+
     def allocate(self) -> None:
         s = self.s
-        if self.opt_form == "fd":
-            self.needs = frozenset({"grad_v"})
+        self.needs = self.layout(self.values)[0]
         self.kernel = Kernel(self.physics.kernel, self.dim)
         self.zeta = self.kernel.zeta
         self.alpha_i = s.add("alpha", snapshot="ViscosityParameters", restart=True)

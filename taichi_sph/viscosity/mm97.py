@@ -51,6 +51,7 @@ class MorrisMonaghan1997(ViscosityModel):
     needs = frozenset({"div_v"})
     has_update = True
     alpha_field = True
+    n_fields = 1               # alpha
 
     def allocate(self) -> None:
         self.alpha_i = self.s.add("alpha", snapshot="ViscosityParameters", restart=True)
