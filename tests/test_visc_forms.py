@@ -27,8 +27,18 @@ FIXED = {
     "recon_cd": {"alpha_min": 1.0, "alpha_max": 1.0, "alpha_noise": 1.0},
     "wadsley17": {"alpha_min": 1.0, "alpha_max": 1.0, "beta": 2.0},
     "sphenix22": {"alpha_min": 1.0, "alpha_max": 1.0, "beta": 2.0, "balsara_factor": False},
+    "magma2": {"alpha_min": 1.0, "alpha_max": 1.0, "form": "mg83"},
 }
-RECONSTRUCTED = ("rosswog15", "recon_cd")
+# models whose pair term cannot be brought to mg83's / m97's by their parameters, and why
+NOT_FIXED = {
+    "recon_ws": "its pair alpha carries a Balsara weight that no parameter turns off",
+}
+
+
+def test_form_table_covers_every_registered_model():
+    from taichi_sph.viscosity import VISCOSITIES
+    assert set(FIXED) | set(NOT_FIXED) == set(VISCOSITIES.names())
+    assert not set(FIXED) & set(NOT_FIXED)
 
 
 def random_state(viscosity, params, n=10, seed=3):
@@ -127,7 +137,7 @@ def test_forms_differ_and_pi_is_symmetric(ti_cpu):
 def test_default_form_is_the_papers(ti_cpu):
     expect = {"mg83": "mu", "m97": "signal", "mm97": "mu", "cd10": "signal",
               "rosswog15": "mu", "recon_cd": "mu", "wadsley17": "signal",
-              "sphenix22": "signal"}
+              "sphenix22": "signal", "magma2": "mu", "recon_ws": "signal"}
     for name, form in expect.items():
         assert viscosity_class(name).params["pair_form"].default == form
 

@@ -106,7 +106,20 @@ FIELDS = {
     "rosswog15": {"du_av", "u_av", "grad_v"},
     "recon_cd": {"du_av", "u_av", "alpha", "grad_v", "div_a", "cd10_R", "cd10_vsig",
                  "cd10_divv_prev"},
+    "wadsley17": {"du_av", "u_av", "alpha", "grad_v", "cd10_R", "cd10_vsig",
+                  "cd10_divv_prev", "wadsley_D_prev"},
+    "sphenix22": {"du_av", "u_av", "alpha", "div_v", "curl_v", "sphenix_balsara",
+                  "sphenix_divv_prev"},
+    "magma2": {"du_av", "u_av", "alpha", "grad_v", "magma2_s_prev", "magma2_dt_span",
+               "magma2_dt_last"},
+    "recon_ws": {"du_av", "u_av", "alpha", "grad_v", "cd10_R", "cd10_vsig",
+                 "cd10_divv_prev", "wadsley_D_prev", "recon_ws_q", "recon_ws_balsara"},
 }
+
+
+def test_field_table_lists_every_registered_model():
+    from taichi_sph.viscosity import VISCOSITIES
+    assert set(FIELDS) == {"none", *VISCOSITIES.names()}
 
 
 @pytest.fixture(scope="module")
