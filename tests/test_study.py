@@ -357,3 +357,19 @@ def test_cli_names_the_plan(capsys):
     assert "9 cases" in capsys.readouterr().out
     assert study.study_main(["--quick", "--plan", "production", "--list"]) == 2
     assert "two plans" in capsys.readouterr().err
+
+
+def test_projection_scales_from_timed_runs_and_counts_the_rest():
+    from taichi_sph.study.cli import projection
+    todo = [study.Case("sod", n=100, dim=1), study.Case("sod", n=200, dim=1),
+            study.Case("sedov", n=32, dim=2)]
+    timed = study.Case("sod", n=100, dim=1, viscosity="m97")
+    rows = [{"case_key": timed.key, "status": "ok", "scene": "sod", "dim": 1, "n": 100,
+             "case_wall_s": 60.0, "case_cpu_s": 30.0}]
+    text = projection(todo, rows, workers=1)
+    # sod n = 100: 60 s; sod n = 200: 60 s x 2^(1 + 1); sedov 2D: no timing, counted apart
+    assert "5.0 min by case_wall_s (1 from timed runs at the same n, 1 scaled" in text
+    assert "2.5 min by case_cpu_s" in text
+    assert "1 cases of problems with no timed run" in text
+    assert projection(todo[:1], rows + [{"case_key": todo[0].key, "status": "ok"}], 1) \
+        == "all cases done"

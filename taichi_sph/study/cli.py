@@ -59,26 +59,55 @@ def plan_name(args) -> str:
 
 
 def projection(cases, rows, workers: int) -> str:
-    """How long the cases not in `rows` will take, from the timings of the rows there of
-    the same scene and n: case_wall_s (this machine as loaded as it was) and case_cpu_s
-    (an idle machine, one thread per worker)."""
+    """How long the cases not in `rows` will take, from the timings of the rows there:
+    case_wall_s (this machine as loaded as it was) and case_cpu_s (an idle machine, one
+    thread per worker).
+
+    A case is projected from the timed rows of the same scene, dimension and n; failing
+    that, from those of the same scene and dimension at the nearest n, scaled by
+    (n / n_timed)^(dim + 1) (particles go as n^dim, steps as n); a case whose scene and
+    dimension have no timed row at all is counted apart, not guessed."""
     done = {r["case_key"] for r in rows if r.get("status") == "ok"}
     todo = [c for c in cases if c.key not in done]
     if not todo:
         return "all cases done"
+
+    def _int(v):
+        try:
+            return int(float(v))
+        except (TypeError, ValueError):
+            return None
+
     out = []
+    unknown = 0
     for col in ("case_wall_s", "case_cpu_s"):
         per = {}
         for r in rows:
-            if _finite(r.get(col)):
-                per.setdefault((r["scene"], r.get("n")), []).append(r[col])
-        known = [float(np.mean(per[(c.scene, c.n)])) for c in todo if (c.scene, c.n) in per]
-        if known:
-            total = np.mean(known) * len(todo) / max(1, workers)
-            out.append(f"{total / 60:.1f} min by {col} ({len(known)} of them timed before)")
+            if r.get("status") == "ok" and _finite(r.get(col)):
+                key = (r["scene"], _int(r.get("dim")))
+                per.setdefault(key, {}).setdefault(_int(r.get("n")), []).append(float(r[col]))
+        total = 0.0
+        same = scaled = unknown = 0
+        for c in todo:
+            by_n = per.get((c.scene, c.dim), {})
+            if c.n in by_n:
+                total += float(np.mean(by_n[c.n]))
+                same += 1
+            elif c.n is not None and any(n is not None for n in by_n):
+                n_ref = min((n for n in by_n if n is not None),
+                            key=lambda n: abs(np.log(n / c.n)))
+                total += float(np.mean(by_n[n_ref])) * (c.n / n_ref) ** ((c.dim or 1) + 1)
+                scaled += 1
+            else:
+                unknown += 1
+        if same + scaled:
+            out.append(f"{total / max(1, workers) / 60:.1f} min by {col} ({same} from timed "
+                       f"runs at the same n, {scaled} scaled from another n)")
     if not out:
         return f"{len(todo)} cases to run (no timings yet to project from)"
-    return f"{len(todo)} cases to run with {workers} workers: about " + ", ".join(out)
+    tail = (f"; {unknown} cases of problems with no timed run are not in these figures"
+            if unknown else "")
+    return f"{len(todo)} cases to run with {workers} workers: about " + ", ".join(out) + tail
 
 
 DESCRIPTION = ("accuracy-vs-cost study over scenes, viscosity models, switches, kernels "

@@ -18,8 +18,8 @@ with the same two properties (d = 1: D = div v, every compression is planar).
                d alpha/dt = -(alpha - alpha_loc) l c_a / h_a (l = 0.2, Gasoline2),
                integrated exactly over the step,
 clipped to [alpha_min, alpha_max]; dD/dt is the difference of D over the last step.
-R_a (CD10 eq. 17), v_sig,a and H_a = zeta h_a are those of `cd10` (this class
-inherits them and CD10's second neighbour pass).
+R_a (CD10 eq. 17), v_sig,a and H_a = zeta h_a are those of `cd10`: this class
+inherits them, and their neighbour sums, gathered in the density pass.
 
 Reading chosen here for n: Gasoline2 takes n along the (smoothed) pressure
 gradient; this code's density pass offers no pressure gradient, so n is the
