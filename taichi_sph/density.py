@@ -94,20 +94,20 @@ class DensityPass:
         if r > 0.0:
             acc.nn += 1.0
             if ti.static(len(self.products) > 0):
-                gw = (df / r) * dx                            # h^(d+1)/sigma grad W
+                mgw = (mj * df / r) * dx                      # m_b h^(d+1)/sigma grad W
                 dv = self.s.v[i] - self.s.v[j]
                 if ti.static("div_v" in self.products):
-                    acc.divv += mj * dv.dot(gw)
+                    acc.divv += dv.dot(mgw)
                 if ti.static("curl_v" in self.products):
                     if ti.static(self.dim == 2):
-                        acc.curl[2] += mj * (dv[0] * gw[1] - dv[1] * gw[0])
+                        acc.curl[2] += dv[0] * mgw[1] - dv[1] * mgw[0]
                     elif ti.static(self.dim == 3):
-                        acc.curl += mj * dv.cross(gw)
+                        acc.curl += dv.cross(mgw)
                 if ti.static("grad_v" in self.products):
-                    acc.gv += mj * dv.outer_product(gw)
-                    acc.gx += mj * dx.outer_product(gw)
+                    acc.gv += dv.outer_product(mgw)
+                    acc.gx += dx.outer_product(mgw)
                 if ti.static("div_a" in self.products):
-                    acc.diva += mj * (self.s.a[i] - self.s.a[j]).dot(gw)
+                    acc.diva += (self.s.a[i] - self.s.a[j]).dot(mgw)
 
     @ti.func
     def _evaluate(self, i, h):

@@ -42,32 +42,37 @@ class ForcePass:
 
     @ti.func
     def _pair(self, i, j, dx, r2, acc: ti.template()):
+        # Every kernel gradient of a pair lies along e_ab = x_ab / r: grad_a W(h) =
+        # F(h) e_ab with the scalar F = dW/dr, so the pair's terms are summed as scalars
+        # and enter the acceleration as one vector update (fewer operations than one
+        # vector term per gradient)
         hj = self.s.h[j]
         rc = self.kernel.zeta * ti.max(acc.hi, hj)
         if r2 > 0.0 and r2 < rc * rc:
             r = ti.sqrt(r2)
-            er = dx * (1.0 / r)
+            ir = 1.0 / r
             ihj = 1.0 / hj
-            # grad W(h) = sigma / h^(d+1) f'(r/h) e_r; the factor of h_i is per particle
-            gwi = (acc.gi * self.kernel.df(r * acc.ihi)) * er
-            gwj = (self.kernel.sigma * ipow(ihj, self.dim + 1) * self.kernel.df(r * ihj)) * er
+            # dW/dr(h) = sigma / h^(d+1) f'(r/h); the factor of h_i is per particle
+            fi = acc.gi * self.kernel.df(r * acc.ihi)
+            fj = self.kernel.sigma * ipow(ihj, self.dim + 1) * self.kernel.df(r * ihj)
             mj = self.s.m[j]
             dv = self.s.v[i] - self.s.v[j]
-            acc.a -= mj * (acc.pterm * gwi + self.s.pterm[j] * gwj)
-            acc.du += mj * acc.pterm * dv.dot(gwi)
-            w = dv.dot(er)
+            w = dv.dot(dx) * ir                               # v_ab . e_ab
+            coef = acc.pterm * fi + self.s.pterm[j] * fj      # -(dv_a/dt) . e_ab / m_b
+            acc.du += mj * acc.pterm * fi * w
             vs = acc.ci + self.s.c[j] - self.beta_sig[None] * ti.min(0.0, w)
             if ti.static(self.has_visc or self.has_cond):
-                gbar = 0.5 * (gwi + gwj)
+                fbar = 0.5 * (fi + fj)                        # mean gradient, along e_ab
                 if ti.static(self.has_visc):
                     pi_ab, vs_visc = self.visc.pair(i, j, dx, r, dv)
                     if ti.static(self.has_balsara):
                         pi_ab *= self.balsara.factor(i, j)
-                    acc.a -= mj * pi_ab * gbar
-                    acc.du_av += 0.5 * mj * pi_ab * dv.dot(gbar)
+                    coef += pi_ab * fbar
+                    acc.du_av += 0.5 * mj * pi_ab * fbar * w
                     vs = ti.max(vs, vs_visc)
                 if ti.static(self.has_cond):
-                    acc.du += self.cond.pair(i, j, dx, r, dv, gbar)
+                    acc.du += self.cond.pair(i, j, dx, r, dv, fbar)
+            acc.a -= (mj * coef * ir) * dx
             acc.vsig = ti.max(acc.vsig, vs)
 
     @ti.kernel

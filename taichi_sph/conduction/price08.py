@@ -27,7 +27,8 @@ class Price2008(ConductivityModel):
     }
 
     @ti.func
-    def pair(self, i, j, dx, r, dv, gradw_bar):
+    def pair(self, i, j, dx, r, dv, dwdr_bar):
+        # dwdr_bar: the pair's mean kernel gradient along e_ab (rhat_ab . gradW_ab)
         rho_ab = 0.5 * (self.s.rho[i] + self.s.rho[j])
         vsig_u = 0.0
         if ti.static(self.opt_signal == "pressure"):
@@ -35,7 +36,7 @@ class Price2008(ConductivityModel):
         else:
             vsig_u = ti.abs(dv.dot(dx)) / r
         return (self.s.m[j] / rho_ab * self.alpha_u[None] * vsig_u
-                * (self.s.u[i] - self.s.u[j]) * dx.dot(gradw_bar) / r)
+                * (self.s.u[i] - self.s.u[j]) * dwdr_bar)
 
 
 MODEL = Price2008
