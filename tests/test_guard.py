@@ -41,3 +41,29 @@ def test_guard_names_step_ids_and_writes_both_states(ti_cpu, tmp_path):
     assert np.all(np.isfinite(g.fields["Densities"])) and np.all(g.fields["Densities"] > 0)
     assert g.time < io.read_snapshot(failed[0]).time
     assert "failed_step" in msg                        # the message says where they are
+
+
+def test_restored_last_good_state_is_the_state_before_the_failing_step(ti_cpu):
+    """The guard's copy, put back, is the whole state of a run stopped one step before
+    the failure: every field, forces and the predicted-velocity terms included."""
+    from taichi_sph.engine import Simulation
+    sc = broken_scene()
+    sim = Simulation(sc.physics, sc.particles, sc.box)
+    sim.start()
+    dts = []
+    with pytest.raises(RunGuardError):
+        for _ in range(10000):
+            dts.append(sim.dt_next)
+            sim.step()
+    assert len(dts) >= 2
+    assert sim.guard.restore()
+    got = sim.arrays()
+    ref = Simulation(sc.physics, sc.particles, sc.box)
+    ref.start()
+    for dt in dts[:-1]:
+        ref.step(dt)
+    want = ref.arrays()
+    for name in ("x", "v", "u", "h", "rho", "a", "du", "P", "c", "vsig"):
+        np.testing.assert_array_equal(got[name], want[name], err_msg=name)
+    sim.close()
+    ref.close()
