@@ -215,8 +215,8 @@ def production_sweeps() -> list:
 
     Every model at its defaults (no Balsara, no conductivity), f64 and f32, on the
     convergence ladders of PRODUCTION_NS: Sod 1D (both kernels) and the thesis tube 1D
-    at n = 100 ... 3200, Sedov 2D, Noh 2D and the Mach 10 colliding flows 2D at
-    n = 32, 64, 128, Sedov 3D at n = 16, 24, 32 (cubic kernel); and each switch alone
+    at n = 100 ... 3200, Sedov 2D, Noh 2D and the Mach 10 colliding flows 2D (slab,
+    n / 2 rows across) at n = 32, 64, 128, Sedov 3D at n = 16, 24, 32 (cubic kernel); and each switch alone
     (+Balsara, +conductivity) on the Sod ladder (f64, cubic).  Noh runs without
     viscosity=none (see `default_sweeps`).  Hours of CPU time: docs/study.md says how
     to run it and how to estimate its time first.
@@ -229,7 +229,11 @@ def production_sweeps() -> list:
         Sweep("shock_tube_thesis", ns=tube, dim=1, **base),
         Sweep("sedov", ns=two, dim=2, **base),
         Sweep("noh", ns=two, dim=2, models=AV_MODELS, **base),
-        Sweep("colliding_flows", ns=two, dim=2, extra=(("mach", 10.0), ("rows", 8)), **base),
+        # the slab's periodic width fixed at 0.5 (rows = n / 2): h stays well below the
+        # half-width cap at every n, and every rung gets the same eta (the scene widens
+        # eta from 11 rows on)
+        *(Sweep("colliding_flows", ns=(n,), dim=2, extra=(("mach", 10.0), ("rows", n // 2)),
+                **base) for n in two),
         Sweep("sedov", ns=three, dim=3, **base),
     ]
 
