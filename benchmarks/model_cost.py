@@ -1,0 +1,63 @@
+"""Cost per step of viscosity models against each other, measured fairly: every run
+lives in the same process and the runs are stepped in turn, a few steps each, so that
+a drift of the machine's speed falls on all of them alike; the medians are compared.
+
+    python benchmarks/model_cost.py [--n 80] [--rounds 8] [--chunk 4]
+                                    [--models mg83,cd10] [--conductivity none,price08]
+
+A 3D Sod tube (f32, CPU, adaptive h) of n particles per unit length per run.  Prints
+ms per step, particle-steps/s and the ratio of each run to the first model with the
+same conductivity.
+"""
+import argparse
+import statistics
+import time
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--n", type=int, default=80, help="particles per unit length of the tube")
+    ap.add_argument("--rounds", type=int, default=8)
+    ap.add_argument("--chunk", type=int, default=4, help="steps per run and round")
+    ap.add_argument("--models", default="mg83,cd10")
+    ap.add_argument("--conductivity", default="none,price08")
+    args = ap.parse_args(argv)
+    import taichi as ti
+    ti.init(arch=ti.cpu, default_fp=ti.f32, offline_cache=True, log_level=ti.ERROR)
+    from taichi_sph.engine import Simulation
+    from taichi_sph.scene import build_scene
+    models = args.models.split(",")
+    conds = args.conductivity.split(",")
+    sims = {}
+    for c in conds:
+        for m in models:
+            over = {"dim": 3, "n": args.n, "viscosity": m}
+            if c != "none":
+                over["conductivity"] = c
+            sc = build_scene("sod", over)
+            sim = Simulation(sc.physics, sc.particles, sc.box)
+            sim.start()
+            sim.step()                      # compiles the step outside the timing
+            sims[(m, c)] = sim
+    n_part = next(iter(sims.values())).state.n
+    times = {k: [] for k in sims}
+    for _ in range(args.rounds):
+        for k, sim in sims.items():
+            t0 = time.perf_counter()
+            for _ in range(args.chunk):
+                sim.step()
+            times[k].append((time.perf_counter() - t0) / args.chunk)
+    med = {k: statistics.median(v) for k, v in times.items()}
+    print(f"3D Sod tube, f32, cpu, N = {n_part}; {args.rounds} rounds of {args.chunk} steps "
+          f"per run, the runs stepped in turn; medians\n")
+    print(f"| viscosity | conductivity | ms / step | particle-steps/s | / {models[0]} |")
+    print("|---|---|---|---|---|")
+    for (m, c), t in med.items():
+        print(f"| {m} | {c} | {1e3 * t:.1f} | {n_part / t:.3g} | {t / med[(models[0], c)]:.2f} |")
+    for sim in sims.values():
+        sim.close()
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
