@@ -80,7 +80,6 @@ def sim_fields(sim):
     return _SimFields(sim)
 
 
-
 # a live movie's automatic colour limits widen at once and narrow towards the current
 # frame's range by at most this fraction of their span per frame
 NARROW_PER_FRAME = 0.15

@@ -79,7 +79,6 @@ def projection(cases, rows, workers: int) -> str:
             return None
 
     out = []
-    unknown = 0
     for col in ("case_wall_s", "case_cpu_s"):
         per = {}
         for r in rows:

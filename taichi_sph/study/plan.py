@@ -216,8 +216,8 @@ def production_sweeps() -> list:
     Every model at its defaults (no Balsara, no conductivity), f64 and f32, on the
     convergence ladders of PRODUCTION_NS: Sod 1D (both kernels) and the thesis tube 1D
     at n = 100 ... 3200, Sedov 2D, Noh 2D and the Mach 10 colliding flows 2D (slab,
-    n / 2 rows across) at n = 32, 64, 128, Sedov 3D at n = 16, 24, 32 (cubic kernel); and each switch alone
-    (+Balsara, +conductivity) on the Sod ladder (f64, cubic).  Noh runs without
+    n / 2 rows across) at n = 32, 64, 128, Sedov 3D at n = 16, 24, 32 (cubic kernel);
+    and each switch alone (+Balsara, +conductivity) on the Sod ladder (f64, cubic).  Noh runs without
     viscosity=none (see `default_sweeps`).  Hours of CPU time: docs/study.md says how
     to run it and how to estimate its time first.
     """
