@@ -63,7 +63,6 @@ class DensityPass:
         self.n_hk = 0
         for m in self.hooks:
             m.hook_base = self.n_hk
-            m.eos = eos                # neighbours' sound speeds, from their u (not racing)
             self.n_hk += m.density_slots
         self.Acc = ti.types.struct(
             h=real, ih=real, rho=real, drho=real, nn=real, divv=real, diva=real,
@@ -140,6 +139,11 @@ class DensityPass:
         self.stats[0] = 0
         self.stats[3] = 0
         d = ti.static(self.dim)
+        # c depends on u alone (eos.py), which this pass does not change: set first, in
+        # a loop of its own, so the neighbour sums can read any c_b while the pass runs
+        ti.loop_config(serialize=self.s.serial)
+        for i in range(self.s.n):
+            self.s.c[i] = self.eos.sound_speed(self.s.u[i])
         ti.loop_config(serialize=self.s.serial)
         for i in range(self.s.n):
             if self.s.is_active(i):
@@ -202,9 +206,8 @@ class DensityPass:
             self.s.grad_v[i] = g
         if ti.static("div_a" in self.products):
             self.s.div_a[i] = -norm * acc.diva
-        P, c = self.eos.pressure_sound(rho, self.s.u[i])
+        P, _ = self.eos.pressure_sound(rho, self.s.u[i])     # c: set before the loop
         self.s.P[i] = P
-        self.s.c[i] = c
         self.s.pterm[i] = P / (om * rho * rho)
         for q in ti.static(range(len(self.hooks))):
             self.hooks[q].density_store(i, acc)

@@ -113,7 +113,7 @@ class ReconstructedWadsley(Reconstruction, Wadsley2017):
             w = (self.s.v[i] - self.s.v[j]).dot(xh)
             # (grad v)_a of the previous step: only this thread writes it, after the pass
             w_lin = r * xh.dot(self.s.grad_v[i] @ xh)
-            c_ab = 0.5 * (self.eos.sound_speed(self.s.u[i]) + self.eos.sound_speed(self.s.u[j]))
+            c_ab = 0.5 * (self.s.c[i] + self.s.c[j])     # c is set before the pass's loop
             den = c_ab + ti.abs(w_lin)
             if den > 0.0:
                 acc.hk[b] = ti.max(acc.hk[b], ti.max(0.0, w_lin - w) / den)
