@@ -62,6 +62,7 @@ K = 4.0 * np.pi                      # lambda = 0.5
 SIGMA_SEED = 0.05 / np.sqrt(2.0)
 LATTICES = ("hexagonal", "glass")
 PERTURBATIONS = ("gaussian", "uniform")
+PLACEMENTS = ("spacing", "masses")
 
 
 def growth_rate_analytic(rho_1=RHO_OUT, rho_2=RHO_IN, dv=V_IN - V_OUT, k=K) -> float:
@@ -246,15 +247,42 @@ def _remap_y(y, width):
 
 
 def shear_layers(n: int, amp: float, perturbation: str, smooth: bool, ramp: float,
-                 lattice: str, seed: int, kernel: str, gamma: float):
+                 lattice: str, seed: int, kernel: str, gamma: float,
+                 placement: str = "spacing"):
     """The particles of the shear-layer set-up: (x, v, m, rho, u, h) arrays.
 
-    Equal masses, corrected (`taichi_sph.ics.corrected_mass`) so that the
-    summation density of the rho = 1 lattice (or glass, on average) is exactly
-    1; the dense lattice then reads 2 to within its shape difference (a few
-    1e-5 for the cubic spline, 1e-7 for the quintic).
+    placement "spacing": equal masses, corrected (`taichi_sph.ics.corrected_mass`)
+    so that the summation density of the rho = 1 lattice (or glass, on average)
+    is exactly 1; the dense lattice then reads 2 to within its shape difference
+    (a few 1e-5 for the cubic spline, 1e-7 for the quintic).
+    placement "masses": one hexagonal lattice (or glass) of n sites per unit
+    length over the whole box, and masses m_a = m_1 rho(y_a), m_1 the corrected
+    mass of rho = 1: no lattice is stretched or joined to another, and the
+    uniform bands sum to 1 and 2 exactly.
     """
+    if placement not in PLACEMENTS:
+        raise ConfigError(f"kelvin_helmholtz: placement={placement!r} is not known; valid: "
+                          f"{', '.join(PLACEMENTS)}")
     spec = kernel_spec(kernel)
+    if placement == "masses":
+        if lattice == "glass":
+            x = glass(int(round(2.0 * n * n / np.sqrt(3.0))), 2, [1.0, 1.0], seed=seed,
+                      kernel=kernel)
+        else:
+            x = hexagonal_lattice(n, [1.0, 1.0])
+        m_1 = corrected_mass(x, [1.0, 1.0], RHO_OUT, kernel, spec.eta)
+        y = x[:, 1]
+        if smooth:
+            rho = _ramp(y, RHO_OUT, RHO_IN, ramp)
+            vx = _ramp(y, V_OUT, V_IN, ramp)
+        else:
+            inner = np.abs(y - 0.5) < 0.25
+            rho = np.where(inner, RHO_IN, RHO_OUT)
+            vx = np.where(inner, V_IN, V_OUT)
+        m = m_1 * rho / RHO_OUT
+        v = np.stack([vx, amp * np.sin(K * x[:, 0]) * seed_profile(y, perturbation)], axis=1)
+        u = P0 / ((gamma - 1.0) * rho)
+        return x, v, m, rho, u, smoothing_length(m, rho, spec.eta, 2)
     if lattice == "glass":
         n_out_sites = int(round(n * n / np.sqrt(3.0)))          # as many as the lattice
         x_out = glass(n_out_sites, 2, [1.0, 0.5], seed=seed, kernel=kernel)

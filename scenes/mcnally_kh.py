@@ -35,8 +35,8 @@ from taichi_sph.config import ConfigError
 from taichi_sph.particles import Particles
 from taichi_sph.physics import Physics
 from taichi_sph.scene import Scene, scene
-from taichi_sph.scenes.kelvin_helmholtz import (LATTICES, _snapshot_arrays, mode_amplitude,
-                                                shear_layers)
+from taichi_sph.scenes.kelvin_helmholtz import (LATTICES, PLACEMENTS, _snapshot_arrays,
+                                                mode_amplitude, shear_layers)
 
 AMP = 0.01
 RAMP = 0.025
@@ -100,12 +100,14 @@ def mode_figure(arrays, t, sc, path) -> None:
 @scene(n=dict(lo=8, hi=4096, doc="particles per unit length along x in the rho = 1 bands"),
        dim=dict(choices=(1, 2, 3), doc="2 only (the scene is a 2D problem)"),
        lattice=dict(choices=LATTICES, doc="hexagonal lattices or SPH glasses"),
+       placement=dict(choices=PLACEMENTS, doc="spacing: equal masses, the density made by "
+                      "spacing; masses: one lattice, masses proportional to rho"),
        seed=dict(lo=0, hi=2**31 - 1, doc="random seed of lattice=glass"),
        t_end=dict(lo=1e-6, hi=1.5, doc="end time (the reference ends at 1.5)"),
        dt_out=dict(lo=1e-4, hi=1.5, doc="snapshot interval"))
 def mcnally_kh(n: int = 64, dim: int = 2, viscosity: str = "mg83", conductivity: str = "none",
                lattice: str = "hexagonal", seed: int = 0, t_end: float = 1.5,
-               dt_out: float = 0.1, kernel: str = "cubic"):
+               dt_out: float = 0.1, kernel: str = "cubic", placement: str = "spacing"):
     """McNally et al. 2012 Kelvin-Helmholtz: ramped rho 1|2|1, v_x -+0.5, P 2.5, to t 1.5 (2D)."""
     if dim != 2:
         raise ConfigError(f"mcnally_kh: dim={dim} and this scene are options that do not fit "
@@ -113,7 +115,7 @@ def mcnally_kh(n: int = 64, dim: int = 2, viscosity: str = "mg83", conductivity:
                           f"use dim=2")
     gamma = 5.0 / 3.0
     x, v, m, rho, u, h = shear_layers(n, AMP, "uniform", True, RAMP, lattice, seed, kernel,
-                                      gamma)
+                                      gamma, placement)
     particles = Particles(x=x, v=v, m=m, u=u, h=h, rho=rho, ids=np.arange(len(x)))
     physics = Physics(dim=2, periodic=(True, True), gamma=gamma, kernel=kernel,
                       viscosity=viscosity, conductivity=conductivity)

@@ -87,3 +87,33 @@ def test_mcnally_short_run_metrics_and_figure(ti_cpu, tmp_path):
     sc = build_scene("mcnally_kh", {"n": 16})
     sc.figure(res.sim.arrays(), res.sim.t, sc, tmp_path / "mk.png")
     assert (tmp_path / "mk.png").stat().st_size > 10_000
+
+
+
+def test_mcnally_placement_by_masses_reads_the_band_densities(ti_cpu):
+    """placement=masses: one lattice, m proportional to the ramped rho; with sharp
+    bands the engine's first density pass reads 1 and 2 away from the jumps."""
+    from taichi_sph.engine import Particles, Simulation
+    from taichi_sph.physics import Physics
+    sc = build_scene("mcnally_kh", {"n": 24, "placement": "masses", "kernel": "quintic"})
+    a = _arrays(sc)
+    y = a["x"][:, 1]
+    assert np.allclose(a["rho"], ramp_profile(y, 1.0, 2.0), rtol=1e-12)
+    assert np.allclose(a["m"] / a["rho"], a["m"][0] / a["rho"][0], rtol=1e-12)
+    assert np.ptp(np.diff(np.unique(np.round(y, 12)))) < 1e-9       # one lattice: even rows
+    x, v, m, rho, u, h = kh.shear_layers(48, 0.01, "uniform", False, 0.025, "hexagonal", 0,
+                                         "quintic", 5.0 / 3.0, "masses")
+    sim = Simulation(Physics(dim=2, periodic=(True, True), kernel="quintic", viscosity="none"),
+                     Particles(x=x, v=v, m=m, u=u, h=h, rho=rho, ids=np.arange(len(x))),
+                     np.array([1.0, 1.0]), guard=False)
+    try:
+        sim.start()
+        got, yy = sim.get("rho"), sim.get("x")[:, 1]
+    finally:
+        sim.close()
+    out, inner = (yy < 0.03) | (yy > 0.97), np.abs(yy - 0.5) < 0.03
+    assert np.count_nonzero(out) > 0 and np.count_nonzero(inner) > 0
+    assert np.allclose(got[out], 1.0, rtol=1e-7)
+    assert np.allclose(got[inner], 2.0, rtol=1e-7)
+    with pytest.raises(ConfigError, match="placement"):
+        build_scene("mcnally_kh", {"placement": "mass"})
