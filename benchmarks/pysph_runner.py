@@ -3,11 +3,14 @@
 Runs inside an environment with PySPH (`pip install pysph`); needs only numpy from
 taichi_sph (its exact solutions).  Prints one JSON record.
 
-    python benchmarks/pysph_runner.py sod1d  SCHEME N_LEFT OUTDIR [serial|openmp]
+    python benchmarks/pysph_runner.py sod1d  SCHEME N_LEFT OUTDIR [serial|openmp] [DT]
     python benchmarks/pysph_runner.py noh2d  SCHEME NX     OUTDIR [serial|openmp]
-    python benchmarks/pysph_runner.py sedov2d SCHEME IC.npz OUTDIR [serial|openmp]
+    python benchmarks/pysph_runner.py sedov2d SCHEME IC.npz OUTDIR [serial|openmp] [DT]
 
-The last argument picks PySPH's serial build or its OpenMP one (`--openmp`, default).
+The fifth argument picks PySPH's serial build or its OpenMP one (`--openmp`, default).
+DT replaces the example's fixed time step (1e-4 in both examples, whatever the
+resolution: at Sod n = 3200 or Sedov n = 200 it breaks the Courant limit and the run
+ends in a segmentation fault; the side-by-side script scales it with the spacing).
 
 sod1d: `gas_dynamics.sod_shocktube` with --nl N_LEFT --tf 0.2 (N_LEFT + N_LEFT/8 particles
        on [-0.5, 0.5], jump at 0).  L1 over |x| < 0.4, like taichi_sph's Sod scene.
@@ -51,10 +54,12 @@ def _l1(ours, exact, mask):
     return {f"L1_{k}": float(np.mean(np.abs(ours[k][mask] - exact[k][mask]))) for k in ours}
 
 
-def run_sod(scheme, n_left, out, threads=()):
+def run_sod(scheme, n_left, out, threads=(), dt=None):
     from pysph.examples.gas_dynamics.sod_shocktube import SodShockTube
     app = SodShockTube()
-    app.run(["--scheme", scheme, "--nl", str(n_left), "--tf", "0.2", "-d", out, *threads])
+    step = ("--timestep", repr(dt)) if dt else ()
+    app.run(["--scheme", scheme, "--nl", str(n_left), "--tf", "0.2", "-d", out, *threads,
+             *step])
     data = _last_output(out)
     f = data["arrays"]["fluid"]
     t = float(data["solver_data"]["t"])
@@ -66,7 +71,7 @@ def run_sod(scheme, n_left, out, threads=()):
     return t, int(data["solver_data"]["count"]), len(f.x), err
 
 
-def run_noh(scheme, nx, out, threads=()):
+def run_noh(scheme, nx, out, threads=(), dt=None):
     from pysph.examples.gas_dynamics import noh
     noh.nx = noh.ny = int(nx)
     noh.dx = (noh.xmax - noh.xmin) / noh.nx
@@ -74,7 +79,8 @@ def run_noh(scheme, nx, out, threads=()):
     noh.h0 = noh.kernel_factor * noh.dx
     noh.m0 = noh.dx * noh.dx * noh.rho0
     app = noh.NohImplosion()
-    app.run(["--scheme", scheme, "-d", out, *threads])
+    step = ("--timestep", repr(dt)) if dt else ()
+    app.run(["--scheme", scheme, "-d", out, *threads, *step])
     data = _last_output(out)
     f = data["arrays"]["fluid"]
     t = float(data["solver_data"]["t"])
@@ -91,7 +97,7 @@ def run_noh(scheme, nx, out, threads=()):
     return t, int(data["solver_data"]["count"]), len(f.x), err
 
 
-def run_sedov(scheme, ic_path, out, threads=(), steps=100):
+def run_sedov(scheme, ic_path, out, threads=(), dt=None, steps=100):
     """PySPH's `gas_dynamics.sedov` application on the particles of `ic_path` (taichi_sph's
     own Sedov 2D set-up, written by the side-by-side script) for a fixed number of steps of
     the example's fixed dt: throughput only, no error."""
@@ -108,7 +114,7 @@ def run_sedov(scheme, ic_path, out, threads=(), steps=100):
             return [fluid]
 
         def configure_scheme(self):
-            self.scheme.configure_solver(dt=sedov.dt, tf=steps * sedov.dt,
+            self.scheme.configure_solver(dt=dt or sedov.dt, tf=steps * (dt or sedov.dt),
                                          adaptive_timestep=False, pfreq=10 * steps)
 
     app = Blast()
@@ -142,13 +148,14 @@ def main(argv):
     if problem not in problems:
         raise SystemExit(f"unknown problem {problem!r}; valid: {', '.join(problems)}")
     os.makedirs(out, exist_ok=True)
+    dt = float(argv[6]) if len(argv) > 6 else None
     if problem != "sedov2d":
         size = int(float(size))
     t, steps, n, err = problems[problem](scheme, size, out,
-                                         ("--openmp",) if mode == "openmp" else ())
+                                         ("--openmp",) if mode == "openmp" else (), dt=dt)
     wall = _run_took(out)
     rec = {"code": "PySPH", "problem": problem, "scheme": scheme, "threads": mode, "N": n,
-           "t": t,
+           "t": t, "dt": dt,
            "steps": steps, "wall_s": wall, "particle_steps_per_s": n * steps / wall, **err}
     print("RESULT " + json.dumps(rec))
 

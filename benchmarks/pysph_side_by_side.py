@@ -44,6 +44,18 @@ PYSPH_SCHEMES = {"sod1d": ["mpm", "adke"], "noh2d": ["adke"], "sedov2d": ["mpm",
 OURS = {"sod1d": ["mg83", "m97", "rosswog15 limiter=minmod kernel=quintic"],
         "noh2d": ["mg83", "cd10"], "sedov2d": ["mg83", "cd10"]}
 SEDOV_STEPS = 100           # sedov2d: steps timed on both sides (throughput only)
+# PySPH's examples fix dt = 1e-4 at any resolution; it is stable at the example's own
+# sizes (Sod n = 800, Sedov n = 100 here) and is scaled with the spacing above them
+PYSPH_DT = {"sod1d": (800, 1e-4), "sedov2d": (100, 1e-4)}
+
+
+def pysph_dt(problem, size):
+    """The fixed time step PySPH runs with: the example's, times the spacing ratio above
+    the size it was set for (None: the example's own choice)."""
+    if problem not in PYSPH_DT:
+        return None
+    n_ref, dt = PYSPH_DT[problem]
+    return dt * min(1.0, n_ref / float(size))
 
 
 def sedov_ic(n, path):
@@ -64,8 +76,10 @@ def run_pysph(python, problem, scheme, size, tmp, threads="openmp"):
         arg = os.path.join(tmp, f"sedov_ic_{size}.npz")
         if not os.path.exists(arg):
             sedov_ic(size, arg)
+    dt = pysph_dt(problem, size)
     proc = subprocess.run([python, os.path.join(HERE, "pysph_runner.py"), problem, scheme,
-                           arg, out, threads], capture_output=True, text=True)
+                           arg, out, threads, *([repr(dt)] if dt else [])],
+                          capture_output=True, text=True)
     for line in proc.stdout.splitlines():
         if line.startswith("RESULT "):
             return {**json.loads(line[7:]), "size": size}
@@ -133,24 +147,63 @@ def table(recs, meta, ratio_to) -> str:
              f"both codes in one run of `benchmarks/pysph_side_by_side.py`; taichi_sph on cpu, "
              f"{meta['precision']}, Taichi's thread pool; PySPH {meta['pysph']} (f64), every "
              f"scheme serial and with --openmp; × PySPH is against the faster run of "
-             f"{meta['ratio_scheme']} at the same size parameter.", "",
-             "| problem | code | scheme | threads | N | steps | wall (s) | particle-steps/s | "
-             "× PySPH | L1(ρ) | L1(v) | L1(P) | L1(u) |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             f"{meta['ratio_scheme']} at the same size parameter. PySPH's fixed dt "
+             f"is its example's 1e-4 up to Sod n = 800 and Sedov n = 100, and scaled with "
+             f"the spacing above (at 1e-4 both examples end in a segmentation fault "
+             f"there); ours is adaptive (CFL 0.3).", "",
+             "| problem | code | scheme | threads | N | dt | steps | wall (s) | "
+             "particle-steps/s | × PySPH | L1(ρ) | L1(v) | L1(P) | L1(u) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in recs:
         if r.get("failed"):
             lines.append(f"| {r['problem']} | {r['code']} | {r['scheme']} | {r['threads']} | "
-                         f"(n = {r['size']}) | failed: {r['failed']} |||||||| ")
+                         f"(n = {r['size']}) | failed: {r['failed']} ||||||||| ")
             continue
         ref = ratio_to.get((r["problem"], r["size"]))
         ratio = r["particle_steps_per_s"] / ref if ref and r["code"] != "PySPH" else None
         f = lambda k: f"{r[k]:.3g}" if k in r else "–"
+        dt = f"{r['dt']:.3g}" if r.get("dt") else ("adaptive" if r["code"] != "PySPH"
+                                                     else "example's")
         lines.append(f"| {r['problem']} | {r['code']} | {r['scheme']} | "
-                     f"{r.get('threads', 'pool')} | {r['N']:,} | "
+                     f"{r.get('threads', 'pool')} | {r['N']:,} | {dt} | "
                      f"{r['steps']} | {r['wall_s']:.2f} | {r['particle_steps_per_s']:.3g} | "
                      f"{'%.1f' % ratio if ratio else '–'} | {f('L1_rho')} | {f('L1_v')} | "
                      f"{f('L1_P')} | {f('L1_u')} |")
+    lines += ["", "Sod 1D to t = 0.2 at equal or better accuracy: PySPH's most accurate "
+              "run (lowest L1(ρ), at its faster build) against our fastest run with an "
+              "L1(ρ) no larger, wall times of the whole run without compilation.", "",
+              "| n | PySPH | L1(ρ) | wall (s) | taichi_sph | L1(ρ) | wall (s) | time ratio |",
+              "|---|---|---|---|---|---|---|---|"]
+    for size, pysph, ours in equal_accuracy(recs):
+        if ours is None:
+            lines.append(f"| {size} | {pysph['scheme']} ({pysph['threads']}) | "
+                         f"{pysph['L1_rho']:.3g} | {pysph['wall_s']:.2f} | none as accurate "
+                         f"| – | – | – |")
+            continue
+        lines.append(f"| {size} | {pysph['scheme']} ({pysph['threads']}) | "
+                     f"{pysph['L1_rho']:.3g} | {pysph['wall_s']:.2f} | {ours['scheme']} | "
+                     f"{ours['L1_rho']:.3g} | {ours['wall_s']:.2f} | "
+                     f"{pysph['wall_s'] / ours['wall_s']:.1f} |")
     return "\n".join(lines) + "\n"
+
+
+def equal_accuracy(recs):
+    """(size, PySPH's most accurate run, our fastest run at least as accurate or None) per
+    Sod size; PySPH's runs of one scheme are the same physics in either build, so its
+    faster build is taken."""
+    out = []
+    sizes = sorted({r["size"] for r in recs if r["problem"] == "sod1d"})
+    for size in sizes:
+        runs = [r for r in recs if r["problem"] == "sod1d" and r["size"] == size
+                and not r.get("failed") and "L1_rho" in r]
+        theirs = [r for r in runs if r["code"] == "PySPH"]
+        if not theirs:
+            continue
+        best = min(r["L1_rho"] for r in theirs)
+        pysph = min((r for r in theirs if r["L1_rho"] == best), key=lambda r: r["wall_s"])
+        ours = [r for r in runs if r["code"] != "PySPH" and r["L1_rho"] <= best]
+        out.append((size, pysph, min(ours, key=lambda r: r["wall_s"]) if ours else None))
+    return out
 
 
 def main(argv=None):
