@@ -7,11 +7,36 @@ a drift of the machine's speed falls on all of them alike; the medians are compa
 
 A 3D Sod tube (f32, CPU, adaptive h) of n particles per unit length per run.  Prints
 ms per step, particle-steps/s and the ratio of each run to the first model with the
-same conductivity.
+same conductivity.  `per_step_in_turn` is the measurement, for other benchmarks.
 """
 import argparse
 import statistics
 import time
+
+
+def per_step_in_turn(cases, n=80, rounds=8, chunk=4):
+    """Median seconds per step of each case, a {label: scene overrides} dict, on the 3D
+    Sod tube; the caller has initialised Taichi (CPU, f32).  Returns (medians, N)."""
+    from taichi_sph.engine import Simulation
+    from taichi_sph.scene import build_scene
+    sims = {}
+    for label, over in cases.items():
+        sc = build_scene("sod", {"dim": 3, "n": n, **over})
+        sim = Simulation(sc.physics, sc.particles, sc.box)
+        sim.start()
+        sim.step()                          # compiles the step outside the timing
+        sims[label] = sim
+    n_part = next(iter(sims.values())).state.n
+    times = {k: [] for k in sims}
+    for _ in range(rounds):
+        for k, sim in sims.items():
+            t0 = time.perf_counter()
+            for _ in range(chunk):
+                sim.step()
+            times[k].append((time.perf_counter() - t0) / chunk)
+    for sim in sims.values():
+        sim.close()
+    return {k: statistics.median(v) for k, v in times.items()}, n_part
 
 
 def main(argv=None) -> int:
@@ -24,38 +49,19 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     import taichi as ti
     ti.init(arch=ti.cpu, default_fp=ti.f32, offline_cache=True, log_level=ti.ERROR)
-    from taichi_sph.engine import Simulation
-    from taichi_sph.scene import build_scene
     models = args.models.split(",")
     conds = args.conductivity.split(",")
-    sims = {}
+    cases = {}
     for c in conds:
         for m in models:
-            over = {"dim": 3, "n": args.n, "viscosity": m}
-            if c != "none":
-                over["conductivity"] = c
-            sc = build_scene("sod", over)
-            sim = Simulation(sc.physics, sc.particles, sc.box)
-            sim.start()
-            sim.step()                      # compiles the step outside the timing
-            sims[(m, c)] = sim
-    n_part = next(iter(sims.values())).state.n
-    times = {k: [] for k in sims}
-    for _ in range(args.rounds):
-        for k, sim in sims.items():
-            t0 = time.perf_counter()
-            for _ in range(args.chunk):
-                sim.step()
-            times[k].append((time.perf_counter() - t0) / args.chunk)
-    med = {k: statistics.median(v) for k, v in times.items()}
+            cases[(m, c)] = {"viscosity": m, **({"conductivity": c} if c != "none" else {})}
+    med, n_part = per_step_in_turn(cases, args.n, args.rounds, args.chunk)
     print(f"3D Sod tube, f32, cpu, N = {n_part}; {args.rounds} rounds of {args.chunk} steps "
           f"per run, the runs stepped in turn; medians\n")
     print(f"| viscosity | conductivity | ms / step | particle-steps/s | / {models[0]} |")
     print("|---|---|---|---|---|")
     for (m, c), t in med.items():
         print(f"| {m} | {c} | {1e3 * t:.1f} | {n_part / t:.3g} | {t / med[(models[0], c)]:.2f} |")
-    for sim in sims.values():
-        sim.close()
     return 0
 
 
