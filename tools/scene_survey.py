@@ -123,13 +123,18 @@ def main(argv=None) -> int:
         cases = {k: v for k, v in CASES.items()
                  if not args.only or any(o in k for o in args.only)}
         out = Path(args.out or ROOT / "media" / "scenes.md")
+    load0 = __import__("os").getloadavg()[0]
     rows = [run_case(label, scene, sets, args.threads)
             for label, (scene, sets, _) in cases.items()]
+    load1 = __import__("os").getloadavg()[0]
     keys = {label: c[2] for label, c in cases.items()}
     from taichi_sph import __version__
     head = (f"Machine: {platform.machine()}, {len(__import__('os').sched_getaffinity(0))} cores; "
             f"backend cpu, f64 (the CLI default); taichi_sph {__version__}; "
-            f"`python tools/scene_survey.py{' --noh-models' if args.noh_models else ''}`.\n\n")
+            f"{args.threads or 'all'} thread(s) per run; load average {load0:.2f}, "
+            f"{load1:.2f} (before, after); "
+            f"`python tools/scene_survey.py{' --noh-models' if args.noh_models else ''}"
+            f"{f' --threads {args.threads}' if args.threads else ''}`.\n\n")
     text = head + table(rows, keys) + "\n"
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(text)
