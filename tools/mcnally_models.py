@@ -1,12 +1,14 @@
 """The McNally et al. (2012) Kelvin-Helmholtz mode M(t) per viscosity model.
 
     python tools/mcnally_models.py [--n 128] [--kernel quintic] [--models mg83,cd10,...]
+                                   [--placement masses] [--jobs 2]
                                    [--runs runs/mcnally] [--out docs/mcnally_kh.md]
 
 Runs the `mcnally_kh` scene (McNally, Lyra & Passy 2012, ApJS 201, 18) once per
 model of the viscosity registry (`taichi_sph.viscosity`, or --models), each into
-RUNS/MODEL with `taichi-sph run` (CPU, f64), skipping a model whose run folder
-already holds a finished run (its run.json), and writes a Markdown table of the
+RUNS/MODEL with `taichi-sph run` (CPU, f64; --jobs runs at a time, one thread each
+when more than one), skipping a model whose run folder already holds a finished run
+(its run.json), and writes a Markdown table of the
 mode amplitude M(t) (their eqs. 6-9, `mode_amplitude`, weights m/rho) read from each
 run's snapshots at the reference times, against their Pencil-code reference at
 4096^2 (0.0100, 0.0105, 0.0475, 0.0895, 0.148 at t = 0, 0.5, 1, 1.25, 1.5).
@@ -25,13 +27,27 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 
-def run_model(model: str, n: int, kernel: str, folder: Path) -> None:
-    if (folder / "run.json").exists():
-        return
-    cmd = [sys.executable, "-m", "taichi_sph", "run", "mcnally_kh", "--set", f"n={n}",
-           f"kernel={kernel}", f"viscosity={model}", "--out", str(folder), "--no-progress"]
-    print("+", shlex.join(cmd), flush=True)
-    subprocess.run(cmd, cwd=ROOT, check=True)
+def model_command(model: str, n: int, kernel: str, placement: str, folder: Path,
+                  threads: int | None = None) -> list[str]:
+    return [sys.executable, "-m", "taichi_sph", "run", "mcnally_kh", "--set", f"n={n}",
+            f"kernel={kernel}", f"viscosity={model}", f"placement={placement}",
+            "--out", str(folder), "--no-progress",
+            *(["--threads", str(threads)] if threads else [])]
+
+
+def run_models(models, n, kernel, placement, runs: Path, jobs: int = 1) -> None:
+    """Every model whose folder holds no finished run, `jobs` at a time."""
+    todo = [m for m in models if not (runs / m / "run.json").exists()]
+    running = []
+    while todo or running:
+        while todo and len(running) < jobs:
+            m = todo.pop(0)
+            cmd = model_command(m, n, kernel, placement, runs / m, 1 if jobs > 1 else None)
+            print("+", shlex.join(cmd), flush=True)
+            running.append((m, subprocess.Popen(cmd, cwd=ROOT)))
+        m, proc = running.pop(0)
+        if proc.wait() != 0:
+            raise SystemExit(f"mcnally_kh with viscosity={m} failed (exit {proc.returncode})")
 
 
 def row(model: str, folder: Path) -> dict:
@@ -48,7 +64,7 @@ def row(model: str, folder: Path) -> dict:
     return out
 
 
-def table(rows: list[dict], command: str, n: int, kernel: str) -> str:
+def table(rows: list[dict], command: str, n: int, kernel: str, placement: str) -> str:
     from taichi_sph import __version__
     from taichi_sph.scenes.mcnally_kh import REFERENCE
     times = [t for t, _ in REFERENCE[1:]]
@@ -56,7 +72,8 @@ def table(rows: list[dict], command: str, n: int, kernel: str) -> str:
     lines = [
         "# McNally et al. Kelvin-Helmholtz: the mode amplitude per viscosity model",
         "",
-        f"`mcnally_kh` at n = {n} particles per unit length in the rho = 1 bands, kernel "
+        f"`mcnally_kh` at n = {n} particles per unit length in the rho = 1 bands, "
+        f"placement={placement}, kernel "
         f"{kernel}, no conductivity, CPU f64, every model at its defaults (pair form as "
         "listed). M(t) from the run's snapshots (between two snapshots linear in ln M); the "
         "last column is M(1.5) over the "
@@ -82,6 +99,9 @@ def main(argv=None) -> int:
     ap.add_argument("--n", type=int, default=128, help="particles per unit length")
     ap.add_argument("--kernel", default="quintic", help="smoothing kernel")
     ap.add_argument("--models", default=None, help="comma list (default: every model)")
+    ap.add_argument("--placement", default="masses", choices=("spacing", "masses"),
+                    help="the scene's placement (docs/kelvin_helmholtz.md)")
+    ap.add_argument("--jobs", type=int, default=1, help="runs at a time")
     ap.add_argument("--runs", default="runs/mcnally", help="folder of the run folders")
     ap.add_argument("--out", default="docs/mcnally_kh.md", help="the Markdown page")
     args = ap.parse_args(argv)
@@ -89,13 +109,11 @@ def main(argv=None) -> int:
     from taichi_sph.viscosity import VISCOSITIES
     models = args.models.split(",") if args.models else list(VISCOSITIES.names(exclude=()))
     runs = Path(args.runs)
-    rows = []
-    for m in models:
-        run_model(m, args.n, args.kernel, runs / m)
-        rows.append(row(m, runs / m))
+    run_models(models, args.n, args.kernel, args.placement, runs, max(1, args.jobs))
+    rows = [row(m, runs / m) for m in models]
     command = "python tools/mcnally_models.py " + shlex.join(argv if argv is not None
                                                              else sys.argv[1:])
-    text = table(rows, command.strip(), args.n, args.kernel)
+    text = table(rows, command.strip(), args.n, args.kernel, args.placement)
     write_atomic(args.out, text)
     print(text)
     return 0
