@@ -15,19 +15,24 @@ It is `kelvin_helmholtz` with smooth=true, perturbation=uniform, amp=0.01,
 whose set-up it shares (`kelvin_helmholtz.shear_layers`): equal masses,
 hexagonal lattices with the dense one sqrt(2) times finer, moved in y so that
 the cumulative mass follows the ramped profile, the mass corrected so that the
-summation density of the rho = 1 lattice is exactly 1.  `n` is the number of
-particles per unit length along x in the rho = 1 bands (it may move by up to 3
-to match the two lattices).  No artificial conductivity by default: the ramps
-leave no contact discontinuity for it to smooth.
+summation density of the rho = 1 lattice is exactly 1 (placement=spacing, the
+default).  placement=masses instead lays one hexagonal lattice over the box and
+gives each particle the mass m_1 rho(y), so no lattice is stretched or joined and
+h is uniform.  `n` is the number of particles per unit length along x in the
+rho = 1 bands (with placement=spacing it may move by up to 3 to match the two
+lattices).  No artificial conductivity by default: the ramps leave no contact
+discontinuity for it to smooth.
 
 Metrics at t: mode_amplitude, mode_amplitude_reference (the reference,
 interpolated linearly in ln M between its points) and their ratio
 mode_amplitude_ratio.  The figure plots M(t) of the run's snapshots against the
 reference beside the final density.
 
-Measured (no viscosity, f64 CPU; docs/kelvin_helmholtz.md): M(1.0) = 0.0037
-(cubic spline, n = 48), 0.048 / 0.034 / 0.027 (quintic, n = 32 / 48 / 64)
-against 0.0475; the growth over t = 0.5-1 slows as n grows.
+Measured (no viscosity, quintic, f64 CPU; docs/kelvin_helmholtz.md): with
+placement=spacing the growth over t = 0.5-1 slows as n grows (rate 2.9 at n = 32,
+1.6 at n = 96, against the reference 3.0); with placement=masses it converges
+(2.79 at n = 32, 2.96 at n = 128, where M(1.0) = 0.046 and M(1.5) = 0.103).  The
+cubic spline damps the seed with either placement (M(1.5) = 0.019 at n = 64).
 """
 import numpy as np
 
