@@ -109,7 +109,10 @@ def main(argv=None):
              f"sound wave (n = 200, amplitude 1e-3, 3 periods); cost per step on a 3D Sod tube "
              f"({n_part} particles, f32, cpu, every run stepped in turn in one process) "
              f"relative to `none`. Machine: {platform.machine()}, {os.cpu_count()} cores. "
-             "In-sample: the case is in a tuning set of the row's model.", "",
+             "In-sample: the case is in a tuning set of the row's model. In the mu form "
+             "`rosswog15` and `magma2` (form=magma2) apply their per-particle terms Q_a / "
+             "rho_a^2 + Q_b / rho_b^2, the other models the pair mean of Monaghan & Gingold "
+             "(1983).", "",
              "## Every model at its defaults, and variants", ""]
     lines += table(DEFAULTS + VARIANTS, rows, per_step, args.n)
     by_form = {f: [] for f in FORMS}
