@@ -34,8 +34,11 @@ DEFAULTS = [(m, {}) for m in VISCOSITIES]
 VARIANTS = ([("mg83", {"balsara": "true"}), ("mm97", {"source": "rosswog00"}),
              ("cd10", {"form": "fd"}), ("rosswog15", {"limiter": "minmod"})]
             + [(m, {"conductivity": c}) for c in CONDUCTIVITIES.names() for m in ("mg83", "cd10")])
-OTHER_FORM = [(m, {"pair_form": f}) for m in VISCOSITIES if m != "none" and _has_forms(m)
-              for f in FORMS if f != pair_form_of(m)]
+# a model whose default pair term is tied to one form needs another setting for the other
+# (magma2: its per-particle form=magma2 is a mu-form variant; form=mg83 takes either form)
+FORM_NEEDS = {"magma2": {"form": "mg83"}}
+OTHER_FORM = [(m, {**FORM_NEEDS.get(m, {}), "pair_form": f}) for m in VISCOSITIES
+              if m != "none" and _has_forms(m) for f in FORMS if f != pair_form_of(m)]
 CASES = DEFAULTS + VARIANTS + OTHER_FORM
 
 
