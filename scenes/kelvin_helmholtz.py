@@ -271,18 +271,28 @@ def shear_layers(n: int, amp: float, perturbation: str, smooth: bool, ramp: floa
         else:
             x = hexagonal_lattice(n, [1.0, 1.0])
         m_1 = corrected_mass(x, [1.0, 1.0], RHO_OUT, kernel, spec.eta)
-        y = x[:, 1]
+        inner = np.abs(x[:, 1] - 0.5) < 0.25
+    else:
+        x, inner, m_1 = _equal_mass_strips(n, lattice, seed, kernel, spec.eta)
         if smooth:
-            rho = _ramp(y, RHO_OUT, RHO_IN, ramp)
-            vx = _ramp(y, V_OUT, V_IN, ramp)
-        else:
-            inner = np.abs(y - 0.5) < 0.25
-            rho = np.where(inner, RHO_IN, RHO_OUT)
-            vx = np.where(inner, V_IN, V_OUT)
-        m = m_1 * rho / RHO_OUT
-        v = np.stack([vx, amp * np.sin(K * x[:, 0]) * seed_profile(y, perturbation)], axis=1)
-        u = P0 / ((gamma - 1.0) * rho)
-        return x, v, m, rho, u, smoothing_length(m, rho, spec.eta, 2)
+            x[:, 1] = _remap_y(x[:, 1], ramp)
+            x[:, 1] -= np.floor(x[:, 1])
+    if smooth:
+        rho = _ramp(x[:, 1], RHO_OUT, RHO_IN, ramp)
+        vx = _ramp(x[:, 1], V_OUT, V_IN, ramp)
+    else:
+        rho = np.where(inner, RHO_IN, RHO_OUT)
+        vx = np.where(inner, V_IN, V_OUT)
+    m = m_1 * rho / RHO_OUT if placement == "masses" else np.full(len(x), m_1)
+    v = np.stack([vx, amp * np.sin(K * x[:, 0]) * seed_profile(x[:, 1], perturbation)], axis=1)
+    u = P0 / ((gamma - 1.0) * rho)
+    h = smoothing_length(m, rho, spec.eta, 2)
+    return x, v, m, rho, u, h
+
+
+def _equal_mass_strips(n: int, lattice: str, seed: int, kernel: str, eta: float):
+    """The dense strip (y in [0.25, 0.75)) and the light layers as two lattices (or
+    glasses) with twice the sites in the strip: (x, inner mask, common mass)."""
     if lattice == "glass":
         n_out_sites = int(round(n * n / np.sqrt(3.0)))          # as many as the lattice
         x_out = glass(n_out_sites, 2, [1.0, 0.5], seed=seed, kernel=kernel)
@@ -291,26 +301,12 @@ def shear_layers(n: int, amp: float, perturbation: str, smooth: bool, ramp: floa
         n_out, rows_out, n_in, rows_in = matched_lattices(n)
         x_out = hexagonal_lattice(n_out, [1.0, 0.5], rows_out)
         x_in = hexagonal_lattice(n_in, [1.0, 0.5], rows_in)
-    m_site = corrected_mass(x_out, [1.0, 0.5], RHO_OUT, kernel, spec.eta)
+    m_site = corrected_mass(x_out, [1.0, 0.5], RHO_OUT, kernel, eta)
     x_out = x_out + [0.0, 0.75]                      # light layers: y in [0.75, 1.25) mod 1
     x_out[:, 1] -= np.floor(x_out[:, 1])
     x_in = x_in + [0.0, 0.25]
     x = np.concatenate([x_in, x_out])
-    npart = len(x)
-    inner = np.arange(npart) < len(x_in)
-    m = np.full(npart, m_site)
-    if smooth:
-        x[:, 1] = _remap_y(x[:, 1], ramp)
-        x[:, 1] -= np.floor(x[:, 1])
-        rho = _ramp(x[:, 1], RHO_OUT, RHO_IN, ramp)
-        vx = _ramp(x[:, 1], V_OUT, V_IN, ramp)
-    else:
-        rho = np.where(inner, RHO_IN, RHO_OUT)
-        vx = np.where(inner, V_IN, V_OUT)
-    v = np.stack([vx, amp * np.sin(K * x[:, 0]) * seed_profile(x[:, 1], perturbation)], axis=1)
-    u = P0 / ((gamma - 1.0) * rho)
-    h = smoothing_length(m, rho, spec.eta, 2)
-    return x, v, m, rho, u, h
+    return x, np.arange(len(x)) < len(x_in), m_site
 
 
 @scene(n=dict(lo=8, hi=4096, doc="particles per unit length along x in the rho = 1 layers"),
