@@ -9,8 +9,8 @@ taichi_sph (its exact solutions).  Prints one JSON record.
 
 The fifth argument picks PySPH's serial build or its OpenMP one (`--openmp`, default).
 DT replaces the example's fixed time step (1e-4 in both examples, whatever the
-resolution: at Sod n = 3200 or Sedov n = 200 it breaks the Courant limit and the run
-ends in a segmentation fault; the side-by-side script scales it with the spacing).
+resolution: at Sod n = 3200 it breaks the Courant limit and the run ends in a
+segmentation fault; the side-by-side script scales it with the spacing).
 
 sod1d: `gas_dynamics.sod_shocktube` with --nl N_LEFT --tf 0.2 (N_LEFT + N_LEFT/8 particles
        on [-0.5, 0.5], jump at 0).  L1 over |x| < 0.4, like taichi_sph's Sod scene.

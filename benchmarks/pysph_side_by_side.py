@@ -149,8 +149,9 @@ def table(recs, meta, ratio_to) -> str:
              f"scheme serial and with --openmp; × PySPH is against the faster run of "
              f"{meta['ratio_scheme']} at the same size parameter. PySPH's fixed dt "
              f"is its example's 1e-4 up to Sod n = 800 and Sedov n = 100, and scaled with "
-             f"the spacing above (at 1e-4 both examples end in a segmentation fault "
-             f"there); ours is adaptive (CFL 0.3).", "",
+             f"the spacing above (at 1e-4 the Sod example ends in a segmentation fault at "
+             f"n = 3200; the Sedov `mpm` run at n = 200 ends in one with the scaled dt "
+             f"too); ours is adaptive (CFL 0.3).", "",
              "| problem | code | scheme | threads | N | dt | steps | wall (s) | "
              "particle-steps/s | × PySPH | L1(ρ) | L1(v) | L1(P) | L1(u) |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]

@@ -89,7 +89,6 @@ def test_mcnally_short_run_metrics_and_figure(ti_cpu, tmp_path):
     assert (tmp_path / "mk.png").stat().st_size > 10_000
 
 
-
 def test_mcnally_placement_by_masses_reads_the_band_densities(ti_cpu):
     """placement=masses: one lattice, m proportional to the ramped rho; with sharp
     bands the engine's first density pass reads 1 and 2 away from the jumps."""

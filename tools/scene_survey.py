@@ -10,6 +10,7 @@ cases carry a few seconds of compilation).
 """
 import argparse
 import json
+import os
 import platform
 import shutil
 import subprocess
@@ -123,13 +124,13 @@ def main(argv=None) -> int:
         cases = {k: v for k, v in CASES.items()
                  if not args.only or any(o in k for o in args.only)}
         out = Path(args.out or ROOT / "media" / "scenes.md")
-    load0 = __import__("os").getloadavg()[0]
+    load0 = os.getloadavg()[0]
     rows = [run_case(label, scene, sets, args.threads)
             for label, (scene, sets, _) in cases.items()]
-    load1 = __import__("os").getloadavg()[0]
+    load1 = os.getloadavg()[0]
     keys = {label: c[2] for label, c in cases.items()}
     from taichi_sph import __version__
-    head = (f"Machine: {platform.machine()}, {len(__import__('os').sched_getaffinity(0))} cores; "
+    head = (f"Machine: {platform.machine()}, {len(os.sched_getaffinity(0))} cores; "
             f"backend cpu, f64 (the CLI default); taichi_sph {__version__}; "
             f"{args.threads or 'all'} thread(s) per run; load average {load0:.2f}, "
             f"{load1:.2f} (before, after); "
