@@ -108,30 +108,44 @@ class Reconstruction:
     @ti.func
     def _phi(self, i, j, dx, r):
         """Slope limiter Phi_ab of the pair i, j (MAGMA2 eqs. 21-23)."""
-        ga = self.s.grad_v[i]
-        gb = self.s.grad_v[j]
-        num = dx.dot(ga @ dx)          # x_ab . (grad v)_a . x_ab   (eq. 22)
-        den = dx.dot(gb @ dx)
-        phi = 0.0
+        return self._limiter(i, j, r, dx.dot(self.s.grad_v[i] @ dx),
+                             dx.dot(self.s.grad_v[j] @ dx))
+
+    @ti.func
+    def _limiter(self, i, j, r, sa, sb):
+        """Slope limiter Phi_ab of the pair i, j (MAGMA2 eqs. 21-23) from the slopes
+        s_a = x_ab.(grad v)_a.x_ab and s_b (eq. 22).  With A = s_a / s_b > 0 each limiter
+        is written with a single division:
+            van_leer:    4A/(1+A)^2          = 4 s_a s_b / (s_a + s_b)^2   (<= 1 always),
+            minmod:      2 min(A,1)/(1+A)    = 2 min(|s_a|,|s_b|) / (|s_a| + |s_b|),
+            minmod_half: min(A, 1/A)         = min(|s_a|,|s_b|) / max(|s_a|,|s_b|)."""
+        phi = 0.0 * sa
         # opposite or vanishing slopes: A <= 0, no reconstruction (raw jump)
-        if num * den > 0.0:
-            a_ab = num / den
+        if sa * sb > 0.0:
             if ti.static(self.opt_limiter == "van_leer"):
-                phi = ti.min(1.0, 4.0 * a_ab / ((1.0 + a_ab) * (1.0 + a_ab)))   # eq. 21
+                t = sa + sb
+                phi = 4.0 * sa * sb / (t * t)                                   # eq. 21
             elif ti.static(self.opt_limiter == "minmod"):
-                phi = 2.0 * ti.min(a_ab, 1.0) / (1.0 + a_ab)
+                aa = ti.abs(sa)
+                ab = ti.abs(sb)
+                phi = 2.0 * ti.min(aa, ab) / (aa + ab)
             else:                                                # minmod_half
-                phi = ti.min(a_ab, 1.0 / a_ab)
+                aa = ti.abs(sa)
+                ab = ti.abs(sb)
+                phi = ti.min(aa, ab) / ti.max(aa, ab)
         if ti.static(self.opt_eta_damping):
-            eta_ab = r / ti.max(self.s.h[i], self.s.h[j])   # min(r/h_a, r/h_b)
-            d_eta = eta_ab - self.eta_crit[None]
-            if d_eta < 0.0:                                  # eqs. 21, 23
-                q = d_eta / self.eta_fold[None]
+            # eta_ab = min(r/h_a, r/h_b) = r / max(h_a, h_b) < eta_crit (eqs. 21, 23);
+            # the test is made before the division, which most pairs then skip
+            h_ab = ti.max(self.s.h[i], self.s.h[j])
+            if r < self.eta_crit[None] * h_ab:
+                q = (r / h_ab - self.eta_crit[None]) / self.eta_fold[None]
                 phi *= ti.exp(-q * q)
         return phi
 
     @ti.func
     def reconstructed_jump(self, i, j, dx, r, dv):
         """(v^R_a - v^R_b at the pair midpoint (MAGMA2 eq. 17, linear part), Phi_ab)."""
-        phi = self._phi(i, j, dx, r)
-        return dv - 0.5 * phi * (self.s.grad_v[i] @ dx + self.s.grad_v[j] @ dx), phi
+        ua = self.s.grad_v[i] @ dx            # (grad v)_a . x_ab, once for slope and jump
+        ub = self.s.grad_v[j] @ dx
+        phi = self._limiter(i, j, r, dx.dot(ua), dx.dot(ub))
+        return dv - 0.5 * phi * (ua + ub), phi

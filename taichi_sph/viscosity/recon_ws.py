@@ -97,8 +97,9 @@ class ReconstructedWadsley(Reconstruction, Wadsley2017):
 
     def allocate(self) -> None:
         Wadsley2017.allocate(self)
-        self.q_slot = self.density_slots          # after the detector's slots
-        self.density_slots += 1
+        # after the detector's slots: numerator and denominator of the largest q so far
+        self.q_slot = self.density_slots
+        self.density_slots += 2
         self.allocate_reconstruction()
         self.q_i = self.s.add("recon_ws_q", restart=False)
         self.B_i = self.s.add("recon_ws_balsara", snapshot="BalsaraSwitch", restart=False)
@@ -114,19 +115,29 @@ class ReconstructedWadsley(Reconstruction, Wadsley2017):
         Wadsley2017.density_pair(self, i, j, dx, r, f, df, acc)
         b = ti.static(self.hook_base + self.q_slot)
         if r > 0.0:
-            xh = dx / r
-            w = (self.s.v[i] - self.s.v[j]).dot(xh)
+            # r w_ab and r w_lin,ab: the ratio q is formed with one division, times r
+            # above and below
+            rw = (self.s.v[i] - self.s.v[j]).dot(dx)
             # (grad v)_a of the previous step: only this thread writes it, after the pass
-            w_lin = r * xh.dot(self.s.grad_v[i] @ xh)
+            rw_lin = dx.dot(self.s.grad_v[i] @ dx)
             c_ab = 0.5 * (self.s.c[i] + self.s.c[j])     # c is set before the pass's loop
-            den = c_ab + ti.abs(w_lin)
-            if den > 0.0:
-                acc.hk[b] = ti.max(acc.hk[b], ti.max(0.0, w_lin - w) / den)
+            num = ti.max(0.0, rw_lin - rw)
+            den = r * c_ab + ti.abs(rw_lin)
+            # keep the pair of largest num / den, compared by cross-multiplication (both
+            # den > 0): no division per pair; the first pair with den > 0 seeds it
+            take = den > 0.0 and (num * acc.hk[b + 1] > acc.hk[b] * den
+                                  or acc.hk[b + 1] == 0.0)
+            acc.hk[b] = ti.select(take, num, acc.hk[b])
+            acc.hk[b + 1] = ti.select(take, den, acc.hk[b + 1])
 
     @ti.func
     def density_store(self, i, acc):
         Wadsley2017.density_store(self, i, acc)
-        self.q_i[i] = acc.hk[ti.static(self.hook_base + self.q_slot)]
+        b = ti.static(self.hook_base + self.q_slot)
+        q = 0.0 * acc.hk[b]
+        if acc.hk[b + 1] > 0.0:
+            q = acc.hk[b] / acc.hk[b + 1]
+        self.q_i[i] = q
 
     # ---- per particle: Gasoline2 update, then the approach trigger and B_a ----
     @ti.func

@@ -82,11 +82,12 @@ class Remix2025(Reconstruction, ViscosityModel):
 
     @ti.func
     def pair(self, i, j, dx, r, dv):
-        phi = self._phi(i, j, dx, r)                                        # eq. 37
+        ua = self.s.grad_v[i] @ dx
+        ub = self.s.grad_v[j] @ dx
+        phi = self._limiter(i, j, r, dx.dot(ua), dx.dot(ub))               # eq. 37
         Bi = self.B_i[i]
         Bj = self.B_i[j]
-        dv_r = dv - 0.5 * phi * ((1.0 - Bi) * (self.s.grad_v[i] @ dx)
-                                 + (1.0 - Bj) * (self.s.grad_v[j] @ dx))     # eq. 36
+        dv_r = dv - 0.5 * phi * ((1.0 - Bi) * ua + (1.0 - Bj) * ub)         # eq. 36
         vx = dv_r.dot(dx)
         w = vx / r
         alpha = self.alpha[None]
