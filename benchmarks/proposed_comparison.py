@@ -119,16 +119,18 @@ def score(row, metric):
     return abs(v) if metric in ABS else v
 
 
-def cost_per_step(models, steps=10):
+def cost_per_step(models, rounds=12):
+    """Seconds per step of each (model, overrides), 3D Sod tube (~4e4 particles, f32,
+    CPU), all runs in one process and stepped in turn (`model_cost.per_step_in_turn`),
+    so that a drift of the machine's speed falls on every model alike; medians."""
+    from model_cost import per_step_in_turn
     from taichi_sph import runtime
-    from taichi_sph.bench import bench_case
     runtime.init("cpu", "f32")
-    out = {}
-    for model, extra in models:
-        r = bench_case(3, 3e4, viscosity=model, steps=steps, repeats=3, extra=extra)
-        out[label(model, extra)] = r["n"] / r["rate"]
-        print("cost", label(model, extra), out[label(model, extra)], flush=True)
-    return out
+    cases = {label(m, extra): {"viscosity": m, **extra} for m, extra in models}
+    med, n_part = per_step_in_turn(cases, n=80, rounds=rounds, chunk=4)
+    for k, v in med.items():
+        print(f"cost {k}: {v * 1e3:.1f} ms per step, N = {n_part}", flush=True)
+    return med
 
 
 def tune(path):
