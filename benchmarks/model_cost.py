@@ -8,6 +8,7 @@ a drift of the machine's speed falls on all of them alike; the medians are compa
 A 3D Sod tube (f32, CPU, adaptive h) of n particles per unit length per run.  Prints
 ms per step, particle-steps/s and the ratio of each run to the first model with the
 same conductivity.  `per_step_in_turn` is the measurement, for other benchmarks.
+Taichi is initialised as every run of this code is (`runtime.init`: fast_math off).
 """
 import argparse
 import statistics
@@ -47,8 +48,10 @@ def main(argv=None) -> int:
     ap.add_argument("--models", default="mg83,cd10")
     ap.add_argument("--conductivity", default="none,price08")
     args = ap.parse_args(argv)
-    import taichi as ti
-    ti.init(arch=ti.cpu, default_fp=ti.f32, offline_cache=True, log_level=ti.ERROR)
+    # the runtime's own settings (those of the CLI, `taichi-sph bench` and every run:
+    # fast_math off); Taichi's default fast_math=True compiles other code
+    from taichi_sph import runtime
+    runtime.init("cpu", "f32")
     models = args.models.split(",")
     conds = args.conductivity.split(",")
     cases = {}
