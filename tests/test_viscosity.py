@@ -95,6 +95,20 @@ def test_balsara_switch_rotation_and_compression(ti_cpu):
             assert approaching > 100 and asym <= 1e-12 * biggest, (asym, biggest)
 
 
+
+@pytest.mark.parametrize("viscosity,balsara,field", [("mg83", True, "balsara"),
+                                                     ("sphenix22", False, "sphenix_balsara")])
+def test_balsara_factor_of_cold_gas_at_rest_is_zero(ti_cpu, viscosity, balsara, field):
+    # div v = curl v = 0 and c = 0 (u = 0): f = |div v| / (|div v| + |curl v| + 1e-4 c/h)
+    # is 0/0 there; the switch takes 0, as the gradient form does (no compression)
+    ph, parts = lattice_2d(n=12, viscosity=viscosity, balsara=balsara)
+    parts = dataclasses.replace(parts, u=np.zeros(len(parts.x)))
+    sim = Simulation(ph, parts, [1.0, 1.0])
+    sim.start()
+    f = sim.get(field)
+    assert np.all(np.isfinite(f)) and np.all(f == 0.0), (f.min(), f.max())
+    assert np.all(sim.get("c") == 0.0)
+
 FIELDS = {
     # model: fields it must add to the core set
     "none": set(),

@@ -13,14 +13,18 @@ import taichi as ti
 
 @ti.func
 def balsara_value(s: ti.template(), i, div_abs, curl):
-    """f_a from |div v|_a and |curl v|_a (the formula above, with particle i's c and h)."""
-    return div_abs / (div_abs + curl + 1e-4 * s.c[i] / s.h[i])
+    """f_a from |div v|_a and |curl v|_a (the formula above, with particle i's c and h);
+    0 where div v = 0, so that cold gas at rest (div v = curl v = c = 0) gets 0, not 0/0."""
+    f = 0.0 * div_abs
+    if div_abs > 0.0:
+        f = div_abs / (div_abs + curl + 1e-4 * s.c[i] / s.h[i])
+    return f
 
 
 @ti.func
 def balsara_from_gradient(s: ti.template(), i):
     """f_a from the velocity-gradient matrix (grad v)_a (`grad_v`): |div v| its trace,
-    |curl v| the norm of its antisymmetric part; 0 where div v = 0."""
+    |curl v| the norm of its antisymmetric part."""
     G = s.grad_v[i]
     div = ti.abs(G.trace())
     curl = 0.0 * div
@@ -29,10 +33,7 @@ def balsara_from_gradient(s: ti.template(), i):
     elif ti.static(s.dim == 3):
         curl = ti.sqrt((G[2, 1] - G[1, 2]) ** 2 + (G[0, 2] - G[2, 0]) ** 2
                        + (G[1, 0] - G[0, 1]) ** 2)
-    f = 0.0 * div
-    if div > 0.0:
-        f = balsara_value(s, i, div, curl)
-    return f
+    return balsara_value(s, i, div, curl)
 
 
 @ti.data_oriented
