@@ -16,6 +16,7 @@ import argparse
 import json
 import os
 import platform
+import statistics
 import sys
 import time
 from pathlib import Path
@@ -119,15 +120,22 @@ def score(row, metric):
     return abs(v) if metric in ABS else v
 
 
-def cost_per_step(models, rounds=12):
-    """Seconds per step of each (model, overrides), 3D Sod tube (~4e4 particles, f32,
-    CPU), all runs in one process and stepped in turn (`model_cost.per_step_in_turn`),
-    so that a drift of the machine's speed falls on every model alike; medians."""
-    from model_cost import per_step_in_turn
+def cost_in_turn(models, rounds=16):
+    """Per-round seconds per step of each (model, overrides), 3D Sod tube (~4e4
+    particles, f32, CPU), every model in two runs, all in one process and stepped in
+    turn (`model_cost.in_turn`), so that a drift of the machine's speed falls on every
+    model alike.  Returns ({label: [seconds per step per round]}, N)."""
+    from model_cost import in_turn
     from taichi_sph import runtime
     runtime.init("cpu", "f32")
     cases = {label(m, extra): {"viscosity": m, **extra} for m, extra in models}
-    med, n_part = per_step_in_turn(cases, n=80, rounds=rounds, chunk=4)
+    return in_turn(cases, n=80, rounds=rounds, chunk=2, copies=2)
+
+
+def cost_per_step(models, rounds=16):
+    """Median seconds per step of each model (`cost_in_turn`)."""
+    times, n_part = cost_in_turn(models, rounds)
+    med = {k: statistics.median(v) for k, v in times.items()}
     for k, v in med.items():
         print(f"cost {k}: {v * 1e3:.1f} ms per step, N = {n_part}", flush=True)
     return med

@@ -27,7 +27,7 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
 import proposed_comparison  # noqa: E402
-from proposed_comparison import cost_per_step, label  # noqa: E402
+from proposed_comparison import cost_in_turn, label  # noqa: E402
 
 FORM = {"pair_form": "signal"}                 # held fixed across models
 PUBLISHED = ["mg83", "mm97", "cd10", "rosswog15", "wadsley17", "sphenix22"]
@@ -333,10 +333,13 @@ def main(argv=None):
                              f"{', '.join(m for m, _ in models)}")
         models = [(m, e) for m, e in models if m in want]
     if args.cost:
-        per = cost_per_step(models)
-        base = per[label("mg83", FORM)]
-        for k, v in per.items():
-            print(f"{k}: {v / base:.2f} x mg83")
+        from model_cost import ratio_stats
+        times, n_part = cost_in_turn(models)
+        base = label("mg83", FORM)
+        print(f"3D Sod tube, N = {n_part}, f32, cpu; the ratio to {base} taken round by "
+              "round (median, quartiles)")
+        for k, (med, lo, hi) in ratio_stats(times, base).items():
+            print(f"{k}: {med:.2f} x mg83 ({lo:.2f}-{hi:.2f})")
         return
     sections = {}
     if out.exists():                      # keep the other section of the page
