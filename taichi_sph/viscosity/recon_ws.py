@@ -115,8 +115,8 @@ class ReconstructedWadsley(Reconstruction, Wadsley2017):
         Wadsley2017.density_pair(self, i, j, dx, r, f, df, acc)
         b = ti.static(self.hook_base + self.q_slot)
         if r > 0.0:
-            # r w_ab and r w_lin,ab: the ratio q is formed with one division, times r
-            # above and below
+            # r w_ab and r w_lin,ab: q = max(0, w_lin - w) / (c_ab + |w_lin|) with both
+            # sides times r
             rw = (self.s.v[i] - self.s.v[j]).dot(dx)
             # (grad v)_a of the previous step: only this thread writes it, after the pass
             rw_lin = dx.dot(self.s.grad_v[i] @ dx)
