@@ -1,7 +1,8 @@
 """taichi_sph and PySPH on the same problems, in one run, side by side.
 
     .venv/bin/python benchmarks/pysph_side_by_side.py [--pysph-python .bench-venv/bin/python]
-        [--problems sod1d,sedov2d,noh2d] [--sod-n 800,3200] [--sedov-n 100,200] [--noh-nx 50]
+        [--problems sod1d,sedov2d,noh2d] [--sod-n 800,3200] [--match-n 640,720,2400,2720]
+        [--sedov-n 100,200] [--noh-nx 50]
         [--precision f64]
         [--pysph-threads serial,openmp] [--out media/pysph_side_by_side.md]
 
@@ -9,7 +10,9 @@ PySPH lives in its own environment (never a dependency of taichi_sph):
     python3 -m venv .bench-venv && .bench-venv/bin/pip install pysph
 (`make bench-pysph` does both and runs this script).  Problems, at the same resolution:
   sod1d  Sod tube, t = 0.2: PySPH's `gas_dynamics.sod_shocktube --nl N` and our `sod`
-         with n = N (N | N/8 particles); L1 over |x| < 0.4.
+         with n = N (N | N/8 particles); L1 over |x| < 0.4.  Ours also runs (its first
+         model) at the `--match-n` sizes, so that the cost of reaching PySPH's error can be
+         read at any resolution, not only at PySPH's.
   sedov2d Sedov blast in 2D on taichi_sph's lattice (n particles per unit length), the same
          particles handed to PySPH's `gas_dynamics.sedov` (`mpm` and `psph`), 100 steps on
          both sides: throughput only (PySPH's fixed dt, our adaptive one).
@@ -189,24 +192,38 @@ def table(recs, meta, ratio_to) -> str:
                      f"{pysph['L1_rho']:.3g} | {pysph['wall_s']:.2f} | {ours['scheme']} | "
                      f"{ours['L1_rho']:.3g} | {ours['wall_s']:.2f} | "
                      f"{pysph['wall_s'] / ours['wall_s']:.1f} |")
+    lines += ["", "The same at any resolution: PySPH's most accurate run at each n against "
+              "our fastest Sod run at any n (those of the table and the `--match-n` ones) "
+              "with an L1(ρ) no larger: the cost of reaching PySPH's error.", "",
+              "| PySPH n | PySPH | L1(ρ) | wall (s) | taichi_sph | n | L1(ρ) | wall (s) | "
+              "time ratio |", "|---|---|---|---|---|---|---|---|---|"]
+    for size, pysph, ours in equal_accuracy(recs, any_size=True):
+        if ours is None:
+            lines.append(f"| {size} | {pysph['scheme']} ({pysph['threads']}) | "
+                         f"{pysph['L1_rho']:.3g} | {pysph['wall_s']:.2f} | none as accurate "
+                         f"| – | – | – | – |")
+            continue
+        lines.append(f"| {size} | {pysph['scheme']} ({pysph['threads']}) | "
+                     f"{pysph['L1_rho']:.3g} | {pysph['wall_s']:.2f} | {ours['scheme']} | "
+                     f"{ours['size']} | {ours['L1_rho']:.3g} | {ours['wall_s']:.2f} | "
+                     f"{pysph['wall_s'] / ours['wall_s']:.1f} |")
     return "\n".join(lines) + "\n"
 
 
-def equal_accuracy(recs):
+def equal_accuracy(recs, any_size=False):
     """(size, PySPH's most accurate run, our fastest run at least as accurate or None) per
     Sod size; PySPH's runs of one scheme are the same physics in either build, so its
-    faster build is taken."""
+    faster build is taken.  Our runs are those at the same size, or (`any_size`) at any."""
     out = []
-    sizes = sorted({r["size"] for r in recs if r["problem"] == "sod1d"})
+    done = [r for r in recs if r["problem"] == "sod1d" and not r.get("failed")
+            and "L1_rho" in r]
+    sizes = sorted({r["size"] for r in done if r["code"] == "PySPH"})
     for size in sizes:
-        runs = [r for r in recs if r["problem"] == "sod1d" and r["size"] == size
-                and not r.get("failed") and "L1_rho" in r]
-        theirs = [r for r in runs if r["code"] == "PySPH"]
-        if not theirs:
-            continue
+        theirs = [r for r in done if r["code"] == "PySPH" and r["size"] == size]
         best = min(r["L1_rho"] for r in theirs)
         pysph = min((r for r in theirs if r["L1_rho"] == best), key=lambda r: r["wall_s"])
-        ours = [r for r in runs if r["code"] != "PySPH" and r["L1_rho"] <= best]
+        ours = [r for r in done if r["code"] != "PySPH" and r["L1_rho"] <= best
+                and (any_size or r["size"] == size)]
         out.append((size, pysph, min(ours, key=lambda r: r["wall_s"]) if ours else None))
     return out
 
@@ -219,6 +236,9 @@ def main(argv=None):
                                                            "python"))
     ap.add_argument("--problems", default="sod1d,sedov2d")
     ap.add_argument("--sod-n", default="800,3200", help="left-state particle numbers")
+    ap.add_argument("--match-n", default="640,720,2400,2720",
+                    help="Sod n at which only taichi_sph runs (its first model), for the "
+                         "table at equal accuracy at any resolution ('' for none)")
     ap.add_argument("--noh-nx", default="50", help="particles per side of PySPH's square")
     ap.add_argument("--sedov-n", default="100,200",
                     help="particles per unit length of the Sedov 2D lattice (~1.2e4, 4.6e4)")
@@ -253,6 +273,10 @@ def main(argv=None):
                         print(json.dumps(recs[-1]), flush=True)
                 for model in OURS[problem]:
                     recs.append(run_ours(problem, model, size))
+                    print(json.dumps(recs[-1]), flush=True)
+            if problem == "sod1d":
+                for size in [int(float(v)) for v in args.match_n.split(",") if v]:
+                    recs.append(run_ours(problem, OURS[problem][0], size))
                     print(json.dumps(recs[-1]), flush=True)
     load1 = os.getloadavg()[0]
     ratio_to = {}
