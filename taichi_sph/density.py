@@ -31,11 +31,14 @@ MAX_ITER = 40
 class DensityPass:
     """Solves (rho, h) and fills P, c and the requested velocity derivatives."""
 
-    def __init__(self, state, search, kernel, eos, physics, products, hooks=()):
-        unknown = set(products) - set(PRODUCTS)
+    def __init__(self, state, search, kernel, eos, physics, products, hooks=(), keep=()):
+        """`keep`: the products some model reads before this pass rewrites them (their
+        previous step's value): marked restart fields, kept by the guard's copy."""
+        unknown = (set(products) | set(keep)) - set(PRODUCTS)
         if unknown:
             raise ValueError(f"unknown derivative product(s) {sorted(unknown)}; "
                              f"known: {PRODUCTS}")
+        keep = frozenset(keep)
         self.s = state
         self.search = search
         self.kernel = kernel
@@ -51,13 +54,15 @@ class DensityPass:
         # P / (Omega rho^2), the pressure factor of the force pass, once per particle
         state.pterm = state.add("pterm", restart=False)
         if "div_v" in self.products:
-            state.div_v = state.add("div_v", snapshot="VelocityDivergences", restart=False)
+            state.div_v = state.add("div_v", snapshot="VelocityDivergences",
+                                    restart="div_v" in keep)
         if "curl_v" in self.products:
-            state.curl_v = state.add("curl_v", snapshot="VelocityCurls", restart=False)
+            state.curl_v = state.add("curl_v", snapshot="VelocityCurls",
+                                     restart="curl_v" in keep)
         if "grad_v" in self.products:
-            state.grad_v = state.add("grad_v", shape=(d, d), restart=False)
+            state.grad_v = state.add("grad_v", shape=(d, d), restart="grad_v" in keep)
         if "div_a" in self.products:
-            state.div_a = state.add("div_a", restart=False)
+            state.div_a = state.add("div_a", restart="div_a" in keep)
         # models that gather neighbour sums here get slots hk[base .. base + slots)
         self.hooks = [m for m in hooks if m is not None and m.density_slots > 0]
         self.n_hk = 0

@@ -115,7 +115,8 @@ class Simulation:
         if self.balsara is not None:
             products |= self.balsara.needs
         self.density = DensityPass(s, self.search, self.kernel, self.eos, physics, products,
-                                   hooks=(self.viscosity,))
+                                   hooks=(self.viscosity,),
+                                   keep=self.viscosity.previous_products)
         self.forces = ForcePass(s, self.search, self.kernel, physics, self.viscosity,
                                 self.balsara, self.conductivity)
         self.integrator = Leapfrog(s, self.search, physics, self.eos,

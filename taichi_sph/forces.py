@@ -34,7 +34,8 @@ class ForcePass:
         self.has_balsara = balsara is not None
         real = state.real
         if self.has_visc:
-            state.du_av = state.add("du_av", snapshot="ViscousHeatingRates", restart=False)
+            # read by the next step's first half kick (the AV heat)
+            state.du_av = state.add("du_av", snapshot="ViscousHeatingRates")
         self.beta_sig = state.scalar(value=physics.beta_sig)
         self.Acc = ti.types.struct(a=ti.types.vector(self.dim, real), du=real, du_av=real,
                                    vsig=real, pterm=real, hi=real, ihi=real, gi=real,

@@ -3,14 +3,32 @@ h out of bounds and particles that left a closed box.  A failure stops the
 run with a message naming the step, the time, particle IDs and the offending
 quantities; the runner then writes the failing state and the last good one.
 
-The last good state is a device-side copy of every particle field taken at
-the start of each step (`State` size twice over while the guard keeps it).
+The last good state is a device-side copy, taken at the start of each step, of
+the fields that step reads before it writes them (`restart=True`: positions,
+velocities, accelerations, u and du/dt, h, the AV heat and its rate, the models'
+carried values) and of the density and pressure, which the written file shows
+beside them.  Put back, it continues the run exactly as the step before the
+failure left it.  Not copied: what never changes within a run (masses, IDs, the
+frozen flag) and what every step rebuilds before reading it (half-step values,
+sound and signal speeds, gradients, the models' per-step sums), so the copy is
+a fraction of the state.
 """
 import numpy as np
 import taichi as ti
 
 CHECKS = ("non-finite value", "density <= 0", "internal energy < 0", "smoothing length out of bounds",
           "outside the domain")
+# fields no step writes: the copy need not hold them (a reorder moves them, but only
+# before the copy of its step is taken)
+UNCHANGED = ("m", "pid", "frozen")
+# rebuilt by every step, kept so that the last good file shows them
+FOR_THE_FILE = ("rho", "P")
+
+
+def kept_fields(state) -> list:
+    """The `FieldInfo`s that the last good copy holds (module docstring)."""
+    return [f for f in state.fields.values()
+            if (f.restart or f.name in FOR_THE_FILE) and f.name not in UNCHANGED]
 
 
 class RunGuardError(FloatingPointError):
@@ -35,11 +53,14 @@ class Guard:
         self.count = state.scalar(ti.i32)
         self.keep_last_good = keep_last_good
         self._copies = None
-        if keep_last_good:        # a copy of every particle field, made now (one tree per run)
+        self.kept = ()
+        if keep_last_good:        # the copy, allocated now (one tree per run)
+            fields = kept_fields(state)
+            self.kept = tuple(f.name for f in fields)
             self._copies = [(f.field, state.array(
                 state.n, f.dtype, f.shape,
                 per_particle=(4 if f.dtype in (ti.f32, ti.i32) else 8) * int(np.prod(f.shape))))
-                for f in state.fields.values()]
+                for f in fields]
 
     @ti.kernel
     def _check(self):
@@ -116,6 +137,11 @@ class Guard:
     def save(self) -> None:
         if self._copies is not None:
             self._copy_all(False)
+
+    def restored_fields(self) -> list[str]:
+        """The fields that hold the last good state after `restore` (the copied ones and
+        those no step changes); the others hold the failing step's values."""
+        return [name for name in self.s.fields if name in self.kept or name in UNCHANGED]
 
     def restore(self) -> bool:
         """Put the last good state back; False if none was kept."""

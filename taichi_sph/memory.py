@@ -5,10 +5,11 @@ for each particle, field by field, the way `State.nbytes()` reports it once the
 run exists: the particle fields (core set, velocity-derivative products the
 models need, model fields, AV heat), one reordering buffer per field shape and
 type, the neighbour grid (cell id, permutation, cell counts / starts / h for
-about one cell per particle) and the run guard's copy of every field plus its
-flags.  `check_fits` refuses a run whose estimate exceeds the memory available
-(`MemAvailable` of /proc/meminfo; on other systems psutil when installed),
-before the first field is allocated.
+about one cell per particle) and the run guard's copy of the fields a step
+reads before writing them, with density and pressure (`guard.kept_fields`),
+plus its flags.  `check_fits` refuses a run whose estimate exceeds the memory
+available (`MemAvailable` of /proc/meminfo; on other systems psutil when
+installed), before the first field is allocated.
 
 The environment variable TAICHI_SPH_MEMORY_LIMIT (bytes; suffixes K, M, G
 accepted) caps what runs may use, e.g. on a shared machine.
@@ -44,25 +45,33 @@ def bytes_per_particle(physics, precision: str = "f64", has_frozen: bool = False
     r = 8 if precision == "f64" else 4
     d = physics.dim
     shapes = {}                   # (element shape, is_int) -> number of fields
+    kept = {}                     # the same for the guard's copy (`guard.kept_fields`)
 
-    def add(count: int, shape: tuple = (), integer: bool = False):
+    def add(count: int, shape: tuple = (), integer: bool = False, copied: int = 0):
         key = (shape, integer)
         shapes[key] = shapes.get(key, 0) + count
+        kept[key] = kept.get(key, 0) + copied
 
-    add(4, (d,))                  # x, v, vh, a
-    add(10)                       # m, u, uh, du, h, rho, P, c, vsig, pterm
+    add(4, (d,), copied=3)        # x, v, vh, a (copied: x, v, a)
+    add(10, copied=5)             # m, u, uh, du, h, rho, P, c, vsig, pterm (u, du, h, rho, P)
     add(1, integer=True)          # pid
     if physics.h_mode == "adaptive":
         add(1)                    # omega
     if has_frozen:
         add(1, integer=True)      # frozen
+    from .viscosity import viscosity_class
+    visc = viscosity_class(physics.viscosity)
     needs = _needs(physics)
-    add(len(needs & {"div_v", "curl_v", "div_a"}))
+    carried = needs & visc.previous_products         # read before the density pass
+    scalars = needs & {"div_v", "curl_v", "div_a"}
+    add(len(scalars), copied=len(scalars & carried))
     if "grad_v" in needs:
-        add(1, (d, d))
+        add(1, (d, d), copied=int("grad_v" in carried))
     if physics.viscosity != "none":
-        add(2)                    # du_av, u_av
-    add(sum(fields for _, fields in _layouts(physics)))      # the models' own fields
+        add(2, copied=2)          # du_av, u_av
+    add(sum(fields for _, fields in _layouts(physics)),      # the models' own fields
+        copied=visc.n_state_fields)
+
     def size(shape, integer):
         elems = 1
         for k in shape:
@@ -70,6 +79,7 @@ def bytes_per_particle(physics, precision: str = "f64", has_frozen: bool = False
         return (4 if integer else r) * elems
 
     fields = sum(count * size(*key) for key, count in shapes.items())
+    copy = sum(count * size(*key) for key, count in kept.items())
     scratch = sum(size(*key) for key in shapes)          # one buffer per shape and type
     from .neighbours import CELLS_PER_PARTICLE_INV
     if n:
@@ -80,7 +90,7 @@ def bytes_per_particle(physics, precision: str = "f64", has_frozen: bool = False
     grid = 4 + 4 + (4 + 4 + 3 * r) * per_cell
     total = fields + scratch + grid
     if guard:
-        total += fields + 4                              # last good copy + flags
+        total += copy + 4                                # last good copy + flags
     return total
 
 

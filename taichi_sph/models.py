@@ -8,6 +8,10 @@ A model class declares, as class attributes,
   needs     the velocity-derivative products the density pass must compute;
   n_fields  the per-particle fields `allocate` registers (`layout` refines both by
             parameter values, so the memory estimate asks the model, not a table);
+  n_state_fields  how many of them carry a value from one step to the next
+            (`restart=True`: what the guard's last good copy keeps);
+  previous_products  the products it reads before the density pass rewrites them
+            (the previous step's values: kept like its state fields);
   tuning_set  the runs its defaults were chosen on, each a dict of a scene and the
             keywords that pick the run ({"scene": "sod", "dim": 1, "n": 200}): the
             study marks the rows these match as in-sample (`study.declared`).
@@ -38,6 +42,8 @@ class ModelBase:
     params: dict[str, Param] = {}
     needs: frozenset = frozenset()
     n_fields = 0
+    n_state_fields = 0
+    previous_products: frozenset = frozenset()
 
     @classmethod
     def layout(cls, values: dict) -> tuple[frozenset, int]:

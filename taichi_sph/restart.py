@@ -14,11 +14,14 @@ from .engine import Simulation
 from .particles import Particles
 
 
-def snapshot_of(sim: Simulation, scene) -> io.Snapshot:
-    """The current state as a SWIFT-layout `io.Snapshot` (particles in ID order)."""
+def snapshot_of(sim: Simulation, scene, only=None) -> io.Snapshot:
+    """The current state as a SWIFT-layout `io.Snapshot` (particles in ID order);
+    `only`: the names of the fields to write (default: every field)."""
     arrays = sim.arrays()
     fields = {}
     for name, info in sim.state.fields.items():
+        if only is not None and name not in only:
+            continue
         data = arrays[name]
         if info.snapshot == "ParticleIDs":
             data = data.astype(np.int64)

@@ -32,7 +32,8 @@ def write_failure(sim: Simulation, scene, out, err: RunGuardError) -> None:
     written = [io.write_snapshot(out / f"failed_step_{step:06d}.hdf5", snap,
                                  code_version=__version__).name]
     if sim.guard is not None and sim.guard.restore():
-        good = snapshot_of(sim, scene)
+        # what the copy holds: the state the failing step started from (`guard.Guard`)
+        good = snapshot_of(sim, scene, only=sim.guard.restored_fields())
         good.time = sim.t - sim.last_dt
         good.extra["step"] = step - 1
         written.append(io.write_snapshot(out / f"last_good_step_{step - 1:06d}.hdf5", good,

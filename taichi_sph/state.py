@@ -26,8 +26,13 @@ class FieldInfo:
     field: object
     shape: tuple             # per-particle shape: () scalar, (d,) vector, (d, d) tensor
     dtype: object
-    snapshot: str | None     # SWIFT dataset name, or None if not written
-    restart: bool            # needed to continue a run bit-for-bit
+    snapshot: str | None     # SWIFT dataset name (None: written as Restart_<name>)
+    # True where a step reads the field before writing it (positions, velocities, the
+    # accelerations and heating rates of the first half kick, h as the solve's first
+    # guess, the models' values carried from step to step): the state a run continues
+    # from, and what the run guard's last good copy keeps (`guard.Guard`); False for
+    # what every step rebuilds before it reads it
+    restart: bool
 
 
 @ti.data_oriented
@@ -69,13 +74,13 @@ class State:
         self.x = vec("x", "Coordinates")
         self.v = vec("v", "Velocities")
         self.vh = vec("vh", None, restart=False)
-        self.a = vec("a", "Accelerations", restart=False)
+        self.a = vec("a", "Accelerations")
         self.m = sca("m", "Masses")
         self.u = sca("u", "InternalEnergies")
         self.uh = sca("uh", None, restart=False)
-        self.du = sca("du", None, restart=False)
+        self.du = sca("du", None)
         self.h = sca("h", "SmoothingLengths")
-        self.rho = sca("rho", "Densities")
+        self.rho = sca("rho", "Densities", restart=False)
         self.P = sca("P", "Pressures", restart=False)
         self.c = sca("c", None, restart=False)
         self.vsig = sca("vsig", None, restart=False)

@@ -44,8 +44,9 @@ def test_guard_names_step_ids_and_writes_both_states(ti_cpu, tmp_path):
 
 
 def test_restored_last_good_state_is_the_state_before_the_failing_step(ti_cpu):
-    """The guard's copy, put back, is the whole state of a run stopped one step before
-    the failure: every field, forces and the predicted-velocity terms included."""
+    """The guard's copy, put back, is the state of a run stopped one step before the
+    failure: every field it keeps (forces and heating rates included) and those no step
+    changes; `restored_fields` names them and leaves out what every step rebuilds."""
     from taichi_sph.engine import Simulation
     sc = broken_scene()
     sim = Simulation(sc.physics, sc.particles, sc.box)
@@ -63,7 +64,63 @@ def test_restored_last_good_state_is_the_state_before_the_failing_step(ti_cpu):
     for dt in dts[:-1]:
         ref.step(dt)
     want = ref.arrays()
-    for name in ("x", "v", "u", "h", "rho", "a", "du", "P", "c", "vsig"):
+    names = sim.guard.restored_fields()
+    assert {"x", "v", "u", "h", "rho", "a", "du", "P", "m", "pid"} <= set(names)
+    assert not {"vh", "uh", "c", "vsig", "pterm"} & set(names)      # rebuilt by a step
+    for name in names:
+        np.testing.assert_array_equal(got[name], want[name], err_msg=name)
+    sim.close()
+    ref.close()
+
+
+def _models():
+    from conftest import viscosity_models
+    cases = [dict(viscosity=m) for m in viscosity_models()]
+    cases += [dict(viscosity="mm97", balsara=True, conductivity="price08"),
+              dict(viscosity="cd10", form="fd")]
+    return cases
+
+
+@pytest.mark.parametrize("over", _models(), ids=lambda o: "-".join(map(str, o.values())))
+def test_a_run_continues_from_the_guards_copy_bit_for_bit(ti_cpu, over):
+    """The copy holds every field a step reads before writing it (`restart=True`) for
+    every model: put back after a step and that step taken again, the run goes on as one
+    never interrupted, to the last bit of every field.  (A field left out of the copy
+    but read first would hold stale values and change the result.)  Sod tube
+    with its frozen ends, past the shock's formation so that the switches are moving."""
+    from taichi_sph.engine import Simulation
+    from taichi_sph.scene import build_scene
+    sc = build_scene("sod", {"n": 60, **over})
+    ref = Simulation(sc.physics, sc.particles, sc.box)
+    ref.start()
+    dts = []
+    for _ in range(24):
+        dts.append(ref.dt_next)
+        ref.step()
+    sim = Simulation(sc.physics, sc.particles, sc.box)
+    sim.start()
+    early = {}
+    for k, dt in enumerate(dts[:20]):
+        sim.step(dt)
+        if k == 4:
+            early = {name: sim.state.get(name) for name in sim.state.fields}
+    sim.step(dts[20])
+    assert sim.guard.restore()
+    # what the copy does not hold gets the values of step 5 (particle by particle, by ID;
+    # the same as now for the frozen ends, which no step rewrites): it must not matter
+    restored = set(sim.guard.restored_fields())
+    pid = sim.state.get("pid")
+    for name, old in early.items():
+        if name not in restored:
+            by_id = np.empty_like(old)
+            by_id[early["pid"]] = old
+            sim.state.set(name, by_id[pid].reshape(
+                (sim.state.n,) + sim.state.fields[name].shape))
+    for dt in dts[20:]:
+        sim.step(dt)
+    got, want = sim.arrays(), ref.arrays()
+    assert set(got) == set(want)
+    for name in want:
         np.testing.assert_array_equal(got[name], want[name], err_msg=name)
     sim.close()
     ref.close()

@@ -75,6 +75,7 @@ class CullenDehnen2010(ViscosityModel):
     alpha_field = True
 
     needs = frozenset({"grad_v", "div_a"})     # "fd" drops div_a (set per instance)
+    n_state_fields = 2                         # alpha, (div v)^(n-1)
 
     @classmethod
     def layout(cls, values: dict) -> tuple[frozenset, int]:

@@ -102,6 +102,7 @@ class Magma2(Rosswog2015):
     has_update = True
     alpha_field = True
     n_fields = 4               # alpha, s^(n-1), its age, the last measured interval
+    n_state_fields = 4         # all four
 
     def allocate(self) -> None:
         self.allocate_reconstruction()

@@ -51,6 +51,7 @@ class MorrisMonaghan1997(ViscosityModel):
     has_update = True
     alpha_field = True
     n_fields = 1               # alpha
+    n_state_fields = 1
 
     def allocate(self) -> None:
         self.alpha_i = self.s.add("alpha", snapshot="ViscosityParameters", restart=True)

@@ -90,6 +90,9 @@ class ReconstructedWadsley(Reconstruction, Wadsley2017):
                         choices=("pressure", "strain")),
     }
 
+    # the approach ratio reads (grad v)_a of the previous step in the density pass
+    previous_products = frozenset({"grad_v"})
+
     @classmethod
     def layout(cls, values: dict) -> tuple[frozenset, int]:
         needs, n = super().layout(values)

@@ -65,6 +65,7 @@ class Sphenix2022(ViscosityModel):
     has_update = True
     alpha_field = True
     n_fields = 3               # alpha, (div v)^(n-1), Balsara factor
+    n_state_fields = 2         # alpha, (div v)^(n-1)
 
     @classmethod
     def layout(cls, values: dict) -> tuple[frozenset, int]:

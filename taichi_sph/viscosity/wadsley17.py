@@ -80,6 +80,7 @@ class Wadsley2017(CullenDehnen2010):
                         choices=("pressure", "strain")),
     }
     needs = frozenset({"grad_v"})
+    n_state_fields = 3                         # alpha, (div v)^(n-1), D^(n-1)
 
     @classmethod
     def layout(cls, values: dict) -> tuple[frozenset, int]:
