@@ -62,10 +62,15 @@ def ratio_stats(times, base):
     return out
 
 
+def medians(times):
+    """{label: median over rounds} of `in_turn`'s per-round times."""
+    return {k: statistics.median(v) for k, v in times.items()}
+
+
 def per_step_in_turn(cases, n=80, rounds=16, chunk=2, copies=2):
     """Median seconds per step of each case (`in_turn`).  Returns (medians, N)."""
     times, n_part = in_turn(cases, n, rounds, chunk, copies)
-    return {k: statistics.median(v) for k, v in times.items()}, n_part
+    return medians(times), n_part
 
 
 def main(argv=None) -> int:

@@ -16,7 +16,6 @@ import argparse
 import json
 import os
 import platform
-import statistics
 import sys
 import time
 from pathlib import Path
@@ -134,8 +133,9 @@ def cost_in_turn(models, rounds=16):
 
 def cost_per_step(models, rounds=16):
     """Median seconds per step of each model (`cost_in_turn`)."""
+    from model_cost import medians
     times, n_part = cost_in_turn(models, rounds)
-    med = {k: statistics.median(v) for k, v in times.items()}
+    med = medians(times)
     for k, v in med.items():
         print(f"cost {k}: {v * 1e3:.1f} ms per step, N = {n_part}", flush=True)
     return med

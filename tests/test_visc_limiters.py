@@ -34,8 +34,8 @@ def two_particle_sim(limiter):
 def _phi(visc: ti.template(), s: ti.template(), out: ti.types.ndarray()):
     for _ in range(1):
         dx = s.x[0] - s.x[1]
-        out[0] = visc._phi(0, 1, dx, dx.norm())
-        out[1] = visc._phi(1, 0, -dx, dx.norm())
+        out[0] = visc.limited_slopes(0, 1, dx, dx.norm())[0]
+        out[1] = visc.limited_slopes(1, 0, -dx, dx.norm())[0]
 
 
 def reconstructed_slopes(limiter):

@@ -106,10 +106,12 @@ class Reconstruction:
         self.eta_crit = self.s.scalar(value=1.0 / self.physics.eta_value)
 
     @ti.func
-    def _phi(self, i, j, dx, r):
-        """Slope limiter Phi_ab of the pair i, j (MAGMA2 eqs. 21-23)."""
-        return self._limiter(i, j, r, dx.dot(self.s.grad_v[i] @ dx),
-                             dx.dot(self.s.grad_v[j] @ dx))
+    def limited_slopes(self, i, j, dx, r):
+        """(Phi_ab, (grad v)_a . x_ab, (grad v)_b . x_ab) of the pair i, j: the limiter of
+        MAGMA2 eqs. 21-23 and the two projections it is made of, which the jump reuses."""
+        ua = self.s.grad_v[i] @ dx
+        ub = self.s.grad_v[j] @ dx
+        return self._limiter(i, j, r, dx.dot(ua), dx.dot(ub)), ua, ub
 
     @ti.func
     def _limiter(self, i, j, r, sa, sb):
@@ -125,14 +127,13 @@ class Reconstruction:
             if ti.static(self.opt_limiter == "van_leer"):
                 t = sa + sb
                 phi = 4.0 * sa * sb / (t * t)                                   # eq. 21
-            elif ti.static(self.opt_limiter == "minmod"):
+            else:
                 aa = ti.abs(sa)
                 ab = ti.abs(sb)
-                phi = 2.0 * ti.min(aa, ab) / (aa + ab)
-            else:                                                # minmod_half
-                aa = ti.abs(sa)
-                ab = ti.abs(sb)
-                phi = ti.min(aa, ab) / ti.max(aa, ab)
+                if ti.static(self.opt_limiter == "minmod"):
+                    phi = 2.0 * ti.min(aa, ab) / (aa + ab)
+                else:                                            # minmod_half
+                    phi = ti.min(aa, ab) / ti.max(aa, ab)
         if ti.static(self.opt_eta_damping):
             # eta_ab = min(r/h_a, r/h_b) = r / max(h_a, h_b) < eta_crit (eqs. 21, 23);
             # the test is made before the division, which most pairs then skip
@@ -145,7 +146,5 @@ class Reconstruction:
     @ti.func
     def reconstructed_jump(self, i, j, dx, r, dv):
         """(v^R_a - v^R_b at the pair midpoint (MAGMA2 eq. 17, linear part), Phi_ab)."""
-        ua = self.s.grad_v[i] @ dx            # (grad v)_a . x_ab, once for slope and jump
-        ub = self.s.grad_v[j] @ dx
-        phi = self._limiter(i, j, r, dx.dot(ua), dx.dot(ub))
+        phi, ua, ub = self.limited_slopes(i, j, dx, r)
         return dv - 0.5 * phi * (ua + ub), phi

@@ -82,9 +82,7 @@ class Remix2025(Reconstruction, ViscosityModel):
 
     @ti.func
     def pair(self, i, j, dx, r, dv):
-        ua = self.s.grad_v[i] @ dx
-        ub = self.s.grad_v[j] @ dx
-        phi = self._limiter(i, j, r, dx.dot(ua), dx.dot(ub))               # eq. 37
+        phi, ua, ub = self.limited_slopes(i, j, dx, r)                       # eq. 37
         Bi = self.B_i[i]
         Bj = self.B_i[j]
         dv_r = dv - 0.5 * phi * ((1.0 - Bi) * ua + (1.0 - Bj) * ub)         # eq. 36
