@@ -196,6 +196,22 @@ class State:
     @ti.func
     def permute_body(self, perm: ti.template()):
         """`permute` inside another kernel (`freeze_fields` first)."""
+        if ti.static(self.serial):
+            # one thread: look first whether anything moves (in a 1D tube the cell order
+            # stays the ID order, and the permutation is the identity build after build)
+            moved = False
+            ti.loop_config(serialize=True)
+            for k in range(self.n):
+                if perm[k] != k:
+                    moved = True
+                    break
+            if moved:
+                self._move_all(perm)
+        else:
+            self._move_all(perm)
+
+    @ti.func
+    def _move_all(self, perm: ti.template()):
         for q in ti.static(range(len(self._pairs))):
             f, tmp = ti.static(self._pairs[q])
             ti.loop_config(serialize=self.serial)
