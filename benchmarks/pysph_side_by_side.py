@@ -1,7 +1,8 @@
 """taichi_sph and PySPH on the same problems, in one run, side by side.
 
     .venv/bin/python benchmarks/pysph_side_by_side.py [--pysph-python .bench-venv/bin/python]
-        [--problems sod1d,sedov2d,noh2d] [--sod-n 800,3200] [--match-n 640,720,2400,2720]
+        [--problems sod1d,sedov2d,noh2d] [--sod-n 800,3200] [--match-n 640,720,2400,2560,2720]
+        [--repeats 3]
         [--sedov-n 100,200] [--noh-nx 50]
         [--precision f64]
         [--pysph-threads serial,openmp] [--out media/pysph_side_by_side.md]
@@ -20,7 +21,8 @@ PySPH lives in its own environment (never a dependency of taichi_sph):
          square of NX^2 particles, ours on a disc of the same spacing (n = NX/2 per unit
          length, so N differs by the shape); L1 over r < 0.5.
 Wall time excludes compilation on both sides (PySPH's "Run took"; ours from the second
-step on, the first one, which compiles, reported apart).  PySPH is compared at its best:
+step on, the first one, which compiles, reported apart); each of ours is the median of
+`--repeats` runs.  PySPH is compared at its best:
 each scheme runs serial and with --openmp (on a loaded machine OpenMP threads wait on busy
 cores and run many times slower), and the ratio column is our particle-steps/s over the
 faster of the two runs of the PySPH scheme named by `--ratio-to` on the same problem and
@@ -97,7 +99,21 @@ def run_pysph(python, problem, scheme, size, tmp, threads="openmp"):
             "N": None, "size": size, "failed": reason}
 
 
-def run_ours(problem, model, size):
+def run_ours(problem, model, size, repeats=1):
+    """`repeats` runs (each a new run of the same set-up, the results the same bits), the
+    median wall time kept: this machine's speed drifts between runs by more than the
+    differences of interest, and ours are short enough to repeat."""
+    recs = [_run_ours_once(problem, model, size) for _ in range(repeats)]
+    walls = sorted(r["wall_s"] for r in recs)
+    rec = dict(recs[0])
+    rec["wall_s"] = float(np.median(walls))
+    rec["walls_s"] = walls
+    steps = rec["steps"] if problem == "sedov2d" else rec["steps"] - 1
+    rec["particle_steps_per_s"] = rec["N"] * steps / rec["wall_s"]
+    return rec
+
+
+def _run_ours_once(problem, model, size):
     """One run to t_end; wall time from the second step on."""
     from taichi_sph.engine import Simulation
     from taichi_sph.runner import scene_metrics
@@ -151,7 +167,8 @@ def run_ours(problem, model, size):
 def table(recs, meta, ratio_to) -> str:
     lines = [f"Machine: {meta['machine']}; load average {meta['load']} (before, after); "
              f"both codes in one run of `benchmarks/pysph_side_by_side.py`; taichi_sph on cpu, "
-             f"{meta['precision']}, Taichi's thread pool, many steps per launch where the loops "
+             f"{meta['precision']}, Taichi's thread pool, the median of {meta['repeats']} runs "
+             f"of each, many steps per launch where the loops "
              f"are serial (`many_after = 0`, compiled by the untimed first step); "
              f"PySPH {meta['pysph']} (f64), every scheme serial and with --openmp; × PySPH is against the faster run of "
              f"{meta['ratio_scheme']} at the same size parameter. PySPH's fixed dt "
@@ -236,7 +253,9 @@ def main(argv=None):
                                                            "python"))
     ap.add_argument("--problems", default="sod1d,sedov2d")
     ap.add_argument("--sod-n", default="800,3200", help="left-state particle numbers")
-    ap.add_argument("--match-n", default="640,720,2400,2720",
+    ap.add_argument("--repeats", type=int, default=3,
+                    help="runs of each of ours, the median wall time kept")
+    ap.add_argument("--match-n", default="640,720,2400,2560,2720",
                     help="Sod n at which only taichi_sph runs (its first model), for the "
                          "table at equal accuracy at any resolution ('' for none)")
     ap.add_argument("--noh-nx", default="50", help="particles per side of PySPH's square")
@@ -272,11 +291,11 @@ def main(argv=None):
                                               mode))
                         print(json.dumps(recs[-1]), flush=True)
                 for model in OURS[problem]:
-                    recs.append(run_ours(problem, model, size))
+                    recs.append(run_ours(problem, model, size, args.repeats))
                     print(json.dumps(recs[-1]), flush=True)
             if problem == "sod1d":
                 for size in [int(float(v)) for v in args.match_n.split(",") if v]:
-                    recs.append(run_ours(problem, OURS[problem][0], size))
+                    recs.append(run_ours(problem, OURS[problem][0], size, args.repeats))
                     print(json.dumps(recs[-1]), flush=True)
     load1 = os.getloadavg()[0]
     ratio_to = {}
@@ -291,7 +310,7 @@ def main(argv=None):
     ver = subprocess.run([args.pysph_python, "-c", "import pysph; print(pysph.__version__)"],
                          capture_output=True, text=True).stdout.strip()
     meta = {"machine": machine(), "precision": args.precision, "pysph": ver,
-            "load": f"{load0:.2f}, {load1:.2f}",
+            "load": f"{load0:.2f}, {load1:.2f}", "repeats": args.repeats,
             "ratio_scheme": args.ratio_to or "every PySPH scheme run"}
     text = table(recs, meta, ratio_to)
     print(text)
