@@ -67,12 +67,18 @@ def runtime_precision() -> str:
     return "f64" if fp == ti.f64 else "f32"
 
 
+def on_cpu() -> bool:
+    """Whether the Taichi runtime runs on the CPU backend.  Only there are loops run
+    serially: a GPU backend runs a serialised loop as one thread of one invocation, and
+    on Vulkan (lavapipe included) such steps do not give the parallel loops' results."""
+    return ti.lang.impl.current_cfg().arch in (ti.x64, ti.arm64)
+
+
 def serial_loops(n: int, dim: int, reach: float) -> bool:
     """Whether a run of `n` particles runs its loops serially: on the CPU backend only,
     where n times the neighbours within `reach` (support radius over the mean spacing)
     is below SERIAL_PAIRS."""
-    arch = ti.lang.impl.current_cfg().arch
-    if arch not in (ti.x64, ti.arm64):
+    if not on_cpu():
         return False
     return n * support_neighbours(dim, reach) < SERIAL_PAIRS
 
@@ -97,6 +103,10 @@ class Simulation:
         check_fits(physics, particles.n, prec, has_frozen=has_frozen, guard=guard)
         self.kernel = Kernel(physics.kernel, dim)
         # serial particle loops: None decides from the size (`serial_loops`)
+        if serial and not on_cpu():
+            raise ValueError(f"serial particle loops run on the CPU backend only, not on "
+                             f"{ti.lang.impl.current_cfg().arch.name}: pass serial=None "
+                             f"(chosen from the size) or serial=False")
         self.serial = (serial_loops(particles.n, dim, self.kernel.zeta * physics.eta_value)
                        if serial is None else bool(serial))
         self.state = State(particles.n, dim, real, adaptive_h=physics.h_mode == "adaptive",

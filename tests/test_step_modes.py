@@ -113,3 +113,14 @@ def test_advance_refuses_a_collapsed_time_step(ti_cpu):
             with pytest.raises(FloatingPointError, match="time step collapsed"):
                 sim.advance(0.2, 10, collapse=10.0 * sim.dt_next)
             assert sim.step_count == 0
+
+
+def test_serial_loops_are_the_cpu_backends_alone(ti_vulkan):
+    """Off the CPU a small run's loops stay parallel, and asking for serial ones is an
+    error that names the valid choices (on lavapipe a serialised step drifts from the
+    parallel one, and its many-steps launch loses time)."""
+    sc = prepare_run("sod", {"dim": 1, "n": 100}, init=False).scene
+    with Simulation(sc.physics, sc.particles, sc.box) as sim:
+        assert not sim.serial
+    with pytest.raises(ValueError, match=r"CPU backend only, not on vulkan.*serial=None"):
+        Simulation(sc.physics, sc.particles, sc.box, serial=True)
