@@ -75,14 +75,14 @@ class AllPairs(Box):
     def cell_h_body(self):
         self.h_all[None] = 0.0
         ti.loop_config(serialize=self.s.serial)
-        for j in range(self.n):
+        for j in range(self.s.count()):
             ti.atomic_max(self.h_all[None], self.s.h[j])
 
     @ti.func
     def for_each_pair_neighbour(self, i, zeta, pair_fn: ti.template(), acc: ti.template()):
         xi = self.s.x[i]
         hi = self.s.h[i]
-        for j in range(self.n):
+        for j in range(self.s.n_rt[None]):
             dx = self.min_image(xi - self.s.x[j])
             r2 = dx.dot(dx)
             rc = zeta * ti.max(hi, self.s.h[j])
@@ -93,7 +93,7 @@ class AllPairs(Box):
     def for_each_neighbour(self, i, rmax, pair_fn: ti.template(), acc: ti.template()):
         xi = self.s.x[i]
         rmax2 = rmax * rmax
-        for j in range(self.n):
+        for j in range(self.s.n_rt[None]):
             dx = self.min_image(xi - self.s.x[j])
             r2 = dx.dot(dx)
             if r2 < rmax2:

@@ -147,10 +147,10 @@ class DensityPass:
         # c depends on u alone (eos.py), which this pass does not change: set first, in
         # a loop of its own, so the neighbour sums can read any c_b while the pass runs
         ti.loop_config(serialize=self.s.serial)
-        for i in range(self.s.n):
+        for i in range(self.s.count()):
             self.s.c[i] = self.eos.sound_speed(self.s.u[i])
         ti.loop_config(serialize=self.s.serial)
-        for i in range(self.s.n):
+        for i in range(self.s.count()):
             if self.s.is_active(i):
                 h = ti.min(self.s.h[i], h_cap)
                 acc = self._evaluate(i, h)
@@ -220,7 +220,7 @@ class DensityPass:
     @ti.kernel
     def _eos_all(self):
         ti.loop_config(serialize=self.s.serial)
-        for i in range(self.s.n):
+        for i in range(self.s.count()):
             rho = self.s.rho[i]
             P, c = self.eos.pressure_sound(rho, self.s.u[i])
             self.s.P[i] = P

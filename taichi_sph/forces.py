@@ -84,7 +84,7 @@ class ForcePass:
     def forces_body(self):
         """Accelerations, du/dt and signal speeds of every particle (one loop)."""
         ti.loop_config(serialize=self.s.serial)
-        for i in range(self.s.n):
+        for i in range(self.s.count()):
             if self.s.is_active(i):
                 hi = self.s.h[i]
                 ihi = 1.0 / hi

@@ -71,7 +71,7 @@ class Guard:
         """Flag and count bad particles (a parallel loop; callable from other kernels)."""
         self.count[None] = 0
         ti.loop_config(serialize=self.s.serial)
-        for i in range(self.s.n):
+        for i in range(self.s.count()):
             bad = 0
             x = self.s.x[i]
             v = self.s.v[i]
@@ -158,7 +158,7 @@ class Guard:
     def copy_body(self, back: ti.template()):
         # one parallel loop over particles for all fields (one task, not one per field)
         ti.loop_config(serialize=self.s.serial)
-        for i in range(self.s.n):
+        for i in range(self.s.count()):
             for q in ti.static(range(len(self._copies))):
                 f, c = ti.static(self._copies[q])
                 if ti.static(back):

@@ -66,7 +66,7 @@ class Leapfrog:
         # the run's precision as a field store would
         dt = ti.cast(dt_in, self.s.real)
         ti.loop_config(serialize=self.s.serial)
-        for i in range(self.s.n):
+        for i in range(self.s.count()):
             if self.s.is_active(i):
                 vh = self.s.v[i] + 0.5 * dt * self.s.a[i]
                 self.s.vh[i] = vh
@@ -93,7 +93,7 @@ class Leapfrog:
         """The second half kick, then the next stable dt into `dt_min`."""
         dt = ti.cast(dt_in, self.s.real)
         ti.loop_config(serialize=self.s.serial)
-        for i in range(self.s.n):
+        for i in range(self.s.count()):
             if self.s.is_active(i):
                 self.s.v[i] = self.s.vh[i] + 0.5 * dt * self.s.a[i]
                 if ti.static(self.evolve_u):
@@ -110,7 +110,7 @@ class Leapfrog:
     def _reduce(self):
         self.dt_min[None] = 1e30
         ti.loop_config(serialize=self.s.serial)
-        for i in range(self.s.n):
+        for i in range(self.s.count()):
             if self.s.is_active(i):
                 h = self.s.h[i]
                 dt_c = self.cfl[None] * h / ti.max(self.s.vsig[i], 1e-30)

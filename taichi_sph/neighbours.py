@@ -82,6 +82,10 @@ class Grid(Box):
         self.nblk_c = -(-self.max_cells // self.blk_c)
         self.blk_p = max(32, int(np.ceil(np.sqrt(self.n))))
         self.nblk_p = -(-self.n // self.blk_p)
+        # the loop bounds again, read at run time by serial loops (`State.upto`)
+        self.max_cells_rt = state.scalar(ti.i32, self.max_cells)
+        self.nblk_c_rt = state.scalar(ti.i32, self.nblk_c)
+        self.nblk_p_rt = state.scalar(ti.i32, self.nblk_p)
         self.blk_c_sum = state.array(self.nblk_c, ti.i32)
         self.blk_h = state.array(self.nblk_p, ti.f64)
         self._configured = None
@@ -159,7 +163,7 @@ class Grid(Box):
         #    the block sums are exact in f64 and do not depend on thread timing or on the
         #    storage order (a resumed run chooses the same cells)
         ti.loop_config(serialize=self.s.serial)
-        for b in range(self.nblk_p):
+        for b in range(self.s.upto(self.nblk_p, self.nblk_p_rt)):
             s = ti.f64(0.0)
             for i in range(b * self.blk_p, ti.min(self.n, (b + 1) * self.blk_p)):
                 s += ti.floor(ti.cast(self.s.h[i], ti.f64) * self.h_quant)
@@ -168,7 +172,7 @@ class Grid(Box):
             # (a run-time `if`, always true: its loops run in one thread, not as
             # parallel tasks) the blocks (about sqrt(N) of them), then the cell layout
             tot = ti.f64(0.0)
-            for b in range(self.nblk_p):
+            for b in range(self.nblk_p_rt[None]):
                 tot += self.blk_h[b]
             cell = ti.cast(self.cell_req[None], ti.f64)
             if self.cell_scale[None] > 0.0:
@@ -191,11 +195,11 @@ class Grid(Box):
             else:
                 self.bad_cell[None] = 1                 # keep the last layout; host reports
         ti.loop_config(serialize=self.s.serial)
-        for c in range(self.max_cells):
+        for c in range(self.s.upto(self.max_cells, self.max_cells_rt)):
             self.count[c] = 0
         # 2. cell of every particle and the counts
         ti.loop_config(serialize=self.s.serial)
-        for i in range(self.n):
+        for i in range(self.s.count()):
             cid = self.linear(self.cell_of(self.s.x[i]))
             self.cell_id[i] = cid
             ti.atomic_add(self.count[cid], 1)
@@ -203,13 +207,13 @@ class Grid(Box):
         #    sums, then each block adds the sums of the blocks before it (about sqrt of
         #    the cells each) and scans its own slice
         ti.loop_config(serialize=self.s.serial)
-        for b in range(self.nblk_c):
+        for b in range(self.s.upto(self.nblk_c, self.nblk_c_rt)):
             s = 0
             for c in range(b * self.blk_c, ti.min(self.max_cells, (b + 1) * self.blk_c)):
                 s += self.count[c]
             self.blk_c_sum[b] = s
         ti.loop_config(serialize=self.s.serial)
-        for b in range(self.nblk_c):
+        for b in range(self.s.upto(self.nblk_c, self.nblk_c_rt)):
             off = 0
             for q in range(b):
                 off += self.blk_c_sum[q]
@@ -219,11 +223,11 @@ class Grid(Box):
             if b == self.nblk_c - 1:
                 self.start[self.max_cells] = off
         ti.loop_config(serialize=self.s.serial)
-        for c in range(self.max_cells):
+        for c in range(self.s.upto(self.max_cells, self.max_cells_rt)):
             self.count[c] = 0
         # 4. scatter (slot order within a cell depends on timing: fixed by step 5)
         ti.loop_config(serialize=self.s.serial)
-        for i in range(self.n):
+        for i in range(self.s.count()):
             cid = self.cell_id[i]
             slot = ti.atomic_add(self.count[cid], 1)
             self.perm[self.start[cid] + slot] = i

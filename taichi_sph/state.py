@@ -87,6 +87,25 @@ class State:
         self.pid = sca("pid", "ParticleIDs", dtype=ti.i32)
         self.omega = sca("omega", None, restart=False) if adaptive_h else None
         self.frozen = sca("frozen", "Frozen", dtype=ti.i32) if has_frozen else None
+        self.n_rt = self.scalar(ti.i32, n)
+
+    @ti.func
+    def upto(self, n: ti.template(), n_rt: ti.template()):
+        """The bound of a particle (or cell) loop: the constant `n` in a parallel loop,
+        read from the 0-d field `n_rt` (holding n) in a serial one.  A serial loop whose
+        trip count is known when the kernel compiles is unrolled and vectorised by LLVM,
+        which for a light loop (a kick, a copy, a count) multiplies its compile time
+        (a copy of 25 fields as 50 serial loops: 4.2 s against 0.5 s with the bound read
+        at run time) and saves nothing measurable when it runs."""
+        m = n
+        if ti.static(self.serial):
+            m = n_rt[None]
+        return m
+
+    @ti.func
+    def count(self):
+        """The particle count as a loop bound (`upto`)."""
+        return self.upto(self.n, self.n_rt)
 
     # ---- allocation: everything goes into this run's one tree ----
     def _make(self, shape, dtype, n):
@@ -201,7 +220,7 @@ class State:
             # stays the ID order, and the permutation is the identity build after build)
             moved = False
             ti.loop_config(serialize=True)
-            for k in range(self.n):
+            for k in range(self.count()):
                 if perm[k] != k:
                     moved = True
                     break
@@ -215,10 +234,10 @@ class State:
         for q in ti.static(range(len(self._pairs))):
             f, tmp = ti.static(self._pairs[q])
             ti.loop_config(serialize=self.serial)
-            for k in range(self.n):
+            for k in range(self.count()):
                 tmp[k] = f[perm[k]]
             ti.loop_config(serialize=self.serial)
-            for k in range(self.n):
+            for k in range(self.count()):
                 f[k] = tmp[k]
 
     @ti.func

@@ -92,7 +92,7 @@ class ModelHooks:
     def update_body(self, dt_in):
         dt = ti.cast(dt_in, self.s.real)
         ti.loop_config(serialize=self.s.serial)
-        for i in range(self.s.n):
+        for i in range(self.s.count()):
             if self.s.is_active(i):
                 if ti.static(self.has_balsara):
                     self.balsara.update(i)
