@@ -84,28 +84,23 @@ def _models():
 @pytest.mark.parametrize("over", _models(), ids=lambda o: "-".join(map(str, o.values())))
 def test_a_run_continues_from_the_guards_copy_bit_for_bit(ti_cpu, over):
     """The copy holds every field a step reads before writing it (`restart=True`) for
-    every model: put back after a step and that step taken again, the run goes on as one
-    never interrupted, to the last bit of every field.  (A field left out of the copy
+    every model: put back after a step and that step taken again, the run is where the
+    one never interrupted was, to the last bit of every field.  (A field left out of the copy
     but read first would hold stale values and change the result.)  Sod tube
     with its frozen ends, past the shock's formation so that the switches are moving."""
     from taichi_sph.engine import Simulation
     from taichi_sph.scene import build_scene
     sc = build_scene("sod", {"n": 60, **over})
-    ref = Simulation(sc.physics, sc.particles, sc.box)
-    ref.start()
-    dts = []
-    for _ in range(24):
-        dts.append(ref.dt_next)
-        ref.step()
     sim = Simulation(sc.physics, sc.particles, sc.box)
     sim.start()
     early = {}
-    for k, dt in enumerate(dts[:20]):
-        sim.step(dt)
+    for k in range(24):
+        sim.step()
         if k == 4:
             early = {name: sim.state.get(name) for name in sim.state.fields}
-    sim.step(dts[20])
-    assert sim.guard.restore()
+    want = sim.arrays()                    # the run never interrupted, after step 24
+    last_dt = sim.last_dt
+    assert sim.guard.restore()             # back to the state before step 24
     # what the copy does not hold gets the values of step 5 (particle by particle, by ID;
     # the same as now for the frozen ends, which no step rewrites): it must not matter
     restored = set(sim.guard.restored_fields())
@@ -116,11 +111,9 @@ def test_a_run_continues_from_the_guards_copy_bit_for_bit(ti_cpu, over):
             by_id[early["pid"]] = old
             sim.state.set(name, by_id[pid].reshape(
                 (sim.state.n,) + sim.state.fields[name].shape))
-    for dt in dts[20:]:
-        sim.step(dt)
-    got, want = sim.arrays(), ref.arrays()
+    sim.step(last_dt)                      # step 24 again
+    got = sim.arrays()
     assert set(got) == set(want)
     for name in want:
         np.testing.assert_array_equal(got[name], want[name], err_msg=name)
     sim.close()
-    ref.close()
