@@ -78,6 +78,9 @@ class AllPairs(Box):
         for j in range(self.s.count()):
             ti.atomic_max(self.h_all[None], self.s.h[j])
 
+    # the inner loops over every particle read n at run time in serial and parallel runs
+    # alike: they are never a parallel task, and a constant trip count is what makes LLVM
+    # unroll and vectorise them (`State.upto`)
     @ti.func
     def for_each_pair_neighbour(self, i, zeta, pair_fn: ti.template(), acc: ti.template()):
         xi = self.s.x[i]
