@@ -204,9 +204,9 @@ class Simulation:
         self.timings[phase] += time.perf_counter() - t0
         return out
 
-    def _neighbours_and_density(self) -> None:
+    def _neighbours_and_density(self, dt: float) -> None:
         self._timed("neighbours", self._build)
-        self._timed("density", self.density.run, self._h_cap)
+        self._timed("density", self.density.run, self._h_cap, dt)
         self._timed("neighbours", self.search.update_cell_h, self.kernel.zeta)
 
     def _build(self) -> None:
@@ -222,7 +222,7 @@ class Simulation:
         return reorder
 
     def _evaluate(self, dt: float) -> None:
-        self._neighbours_and_density()
+        self._neighbours_and_density(dt)
         self._timed("models", self.models.run, dt)
         self._timed("forces", self.forces.run)
 

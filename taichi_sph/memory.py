@@ -57,6 +57,7 @@ def bytes_per_particle(physics, precision: str = "f64", has_frozen: bool = False
     add(1, integer=True)          # pid
     if physics.h_mode == "adaptive":
         add(1)                    # omega
+        add(1, copied=1)          # h_prev, the previous step's h (density.py's first guess)
     if has_frozen:
         add(1, integer=True)      # frozen
     from .viscosity import viscosity_class

@@ -125,7 +125,7 @@ class FusedStep:
             self.guard.copy_body(False)
         self.integrator.kick_drift_body(dt_in)
         self.search.build_body()
-        self.density.solve_body()
+        self.density.solve_body(dt_in)
         self.search.cell_h_body()
         if ti.static(self.models.active):
             self.models.update_body(dt_in)

@@ -86,7 +86,7 @@ def gas_at_rest(n=64, **params):
 def update_with(sim, u, dt):
     """Set u (storage order), recompute P and c, and run the trigger for a step dt."""
     sim.state.set("u", u)
-    sim._neighbours_and_density()
+    sim._neighbours_and_density(0.0)
     sim.models.run(dt)
     return sim.get("alpha")
 

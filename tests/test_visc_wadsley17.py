@@ -37,7 +37,7 @@ def strengthening(viscosity, axes, n=24, k0=1.0, k1=1.5, dt=1e-3, hot_axis=None,
                              viscosity_params=params), parts, [1.0, 1.0])
     sim.start()                                   # seeds the detector's history
     sim.state.set("v", -k1 * (sim.get("x") - 0.5) * mask)   # (particles are reordered)
-    sim._neighbours_and_density()                 # gradients of the new velocities
+    sim._neighbours_and_density(0.0)              # gradients of the new velocities
     sim.models.run(dt)
     a = sim.arrays()
     inner = np.max(np.abs(a["x"] - 0.5), axis=1) < 0.5 - 4.0 * np.max(a["h"])
