@@ -4,12 +4,12 @@ Adaptive h (Springel & Hernquist 2002, MNRAS 333, 649, eq. 5; Price 2012, JCP
 231, 759, eqs. 10-12, 22-24): solve, per particle,
     f(h_a) = sum_b m_b W_ab(h_a) - m_a (eta / h_a)^d = 0
 by Newton-Raphson, falling back to bisection when a step leaves the bracket,
-to |f| < tol rho.  The first guess of a step is h_a extrapolated linearly from the
-last two steps, 2 h_a^n - h_a^(n-1) (kept within 0.8 and 1.25 h_a^n), which in
-smooth flow lands within the tolerance more often than h_a^n does: in a 3D Sod
-tube (f32) it cut the Newton iterations per particle-step from 0.42 to 0.28 (`mg83`, 39,780
-particles, `taichi-sph bench --sizes 4e4 --dims 3 --precisions f32`).
-Steps of length 0 (the start) start from h_a^n and reset the history.
+to |f| < tol rho.  The first guess of a step is h_a extrapolated linearly from
+the last two steps, 2 h_a^n - h_a^(n-1) (kept within 0.8 and 1.25 h_a^n), which
+in smooth flow lands within the tolerance more often than h_a^n does: in a 3D
+Sod tube (f32, `mg83`, 39,780 particles, `taichi-sph bench --sizes 4e4 --dims 3
+--precisions f32`) it cut the Newton iterations per particle-step from 0.42 to
+0.28.  Steps of length 0 (the start) start from h_a^n and reset the history.
 Then rho_a = sum_b m_b W_ab(h_a) and
     Omega_a = 1 + h_a / (d rho_a) sum_b m_b dW_ab(h_a)/dh_a.
 Only particle a's own h enters its density, so the whole iteration runs
