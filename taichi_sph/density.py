@@ -10,6 +10,13 @@ in smooth flow lands within the tolerance more often than h_a^n does: in a 3D
 Sod tube (f32, `mg83`, 39,780 particles, `taichi-sph bench --sizes 4e4 --dims 3
 --precisions f32`) it cut the Newton iterations per particle-step from 0.42 to
 0.28.  Steps of length 0 (the start) start from h_a^n and reset the history.
+A Newton step shorter than 10 tol h_a is taken without a new neighbour sum (the
+sum is redone only where h changes significantly, as in Price & Monaghan 2004,
+MNRAS 348, 139): rho_a is carried to the new h_a to first order, rho + (d rho /
+dh) dh, off the sum at that h by ~ d^2 (10 tol)^2 rho, far below tol rho, and
+Omega_a, the velocity derivatives and the models' sums stay those of the last
+sum, at an h within 10 tol of the stored one.  In the tube above this cut the
+iterations to 0.07 (f32); in f64 (tol 1e-7) from 0.44 to 0.22.
 Then rho_a = sum_b m_b W_ab(h_a) and
     Omega_a = 1 + h_a / (d rho_a) sum_b m_b dW_ab(h_a)/dh_a.
 Only particle a's own h enters its density, so the whole iteration runs
@@ -182,6 +189,9 @@ class DensityPass:
                     hi = h_cap
                     done = False
                     it = 0
+                    # a Newton step below 10 tol h is taken without a new sum (module
+                    # docstring): its square below (10 tol h)^2
+                    small = 100.0 * self.tol[None] * self.tol[None]
                     while not done and it < MAX_ITER:
                         rho_h = m_eta / ipow(h, d)
                         f = acc.rho - rho_h
@@ -196,9 +206,14 @@ class DensityPass:
                             h_new = h - f / fp
                             if fp <= 0.0 or h_new <= lo or h_new >= hi:
                                 h_new = 0.5 * (lo + hi)
-                            h = h_new
-                            acc = self._evaluate(i, h)
-                            it += 1
+                            elif (h_new - h) * (h_new - h) < small * h * h:
+                                acc.rho += acc.drho * (h_new - h)
+                                acc.h = h_new
+                                done = True
+                            if not done:
+                                h = h_new
+                                acc = self._evaluate(i, h)
+                                it += 1
                     ti.atomic_max(self.stats[2], it)
                     ti.atomic_add(self.stats[3], it)
                     if not done:

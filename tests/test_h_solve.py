@@ -34,21 +34,49 @@ def density_sum(x, m, a, h, kernel):
     pytest.param("wendland_c4", 3, 7, marks=pytest.mark.slow),     # the same check in 3D
 ])
 def test_omega_matches_finite_difference_of_the_density_sum(ti_cpu, rng, kernel, dim, n_side):
-    parts = disordered_lattice(n_side, dim, rng)
-    ph = Physics(dim=dim, periodic=(True,) * dim, kernel=kernel, viscosity="none")
+    # tol 1e-10: a last Newton step taken without a new sum (below 10 tol h) moves h by
+    # under 1e-9 h, so rho, Omega and h agree to the digits checked here
+    x, m, h, rho, omega, eta = solve(disordered_lattice(n_side, dim, rng), dim, kernel, 1e-10)
+    fd, direct = sums(x, m, h, rho, dim, Kernel(kernel, dim))
+    assert np.max(np.abs(direct - rho) / rho) < 1e-10          # the same sum, here in numpy
+    assert np.max(np.abs(rho - m * (eta / h) ** dim) / rho) < 1e-9   # converged h
+    assert np.max(np.abs(omega - 1.0)) > 1e-2                  # disorder makes Omega matter
+    assert np.max(np.abs(omega - fd)) < 1e-7
+
+
+def test_newton_steps_without_a_new_sum_stay_within_the_tolerance(ti_cpu, rng):
+    """At the default tol (1e-7, f64) the last Newton step of many particles is taken
+    without a new sum: rho is carried to the new h to first order.  The stored pair
+    (rho, h) still meets the convergence test |f| < tol rho, rho is the sum at the
+    stored h to well within tol, and Omega, from the last sum at an h within 10 tol of
+    the stored one, is off its finite difference by no more than that step allows."""
+    dim, kernel = 2, "cubic"
+    x, m, h, rho, omega, eta = solve(disordered_lattice(14, dim, rng), dim, kernel, 0.0)
+    fd, direct = sums(x, m, h, rho, dim, Kernel(kernel, dim))
+    tol = 1e-7
+    assert np.max(np.abs(rho - m * (eta / h) ** dim) / rho) < tol
+    assert np.max(np.abs(direct - rho) / rho) < 0.1 * tol
+    off = np.abs(omega - fd)
+    assert np.max(off) < 10 * tol * 2.0
+    assert np.max(off) > 1e-9        # some steps were taken without a sum (else 1e-10)
+
+
+def solve(parts, dim, kernel, h_tol):
+    """x, m, h, rho, Omega and eta after the start of a periodic run, no viscosity
+    (h_tol 0: the default tol of the precision)."""
+    ph = Physics(dim=dim, periodic=(True,) * dim, kernel=kernel, viscosity="none",
+                 h_tol=h_tol)
     with Simulation(ph, parts, [1.0] * dim) as sim:
         sim.start()
-        x, m, h, rho, omega = (sim.get(k) for k in ("x", "m", "h", "rho", "omega"))
-        eta = ph.eta_value
-    k = Kernel(kernel, dim)
+        return (*(sim.get(k) for k in ("x", "m", "h", "rho", "omega")), ph.eta_value)
+
+
+def sums(x, m, h, rho, dim, k):
+    """Omega from a central difference of the numpy density sum in h, and that sum."""
     fd, direct = [], []
     for a in range(len(m)):
         eps = 1e-5 * h[a]
         up, down = (density_sum(x, m, a, h[a] + s * eps, k) for s in (1.0, -1.0))
         fd.append(1.0 + h[a] / (dim * rho[a]) * (up - down) / (2.0 * eps))
         direct.append(density_sum(x, m, a, h[a], k))
-    fd, direct = np.array(fd), np.array(direct)
-    assert np.max(np.abs(direct - rho) / rho) < 1e-10          # the same sum, here in numpy
-    assert np.max(np.abs(rho - m * (eta / h) ** dim) / rho) < 1e-6   # converged h (tol 1e-7)
-    assert np.max(np.abs(omega - 1.0)) > 1e-2                  # disorder makes Omega matter
-    assert np.max(np.abs(omega - fd)) < 1e-7
+    return np.array(fd), np.array(direct)
