@@ -6,23 +6,23 @@ Adaptive h (Springel & Hernquist 2002, MNRAS 333, 649, eq. 5; Price 2012, JCP
 by Newton-Raphson, falling back to bisection when a step leaves the bracket,
 to |f| < tol rho.  The first guess of a step is h_a extrapolated linearly from
 the last two steps, 2 h_a^n - h_a^(n-1) (kept within 0.8 and 1.25 h_a^n), which
-in smooth flow lands within the tolerance more often than h_a^n does: in a 3D
-Sod tube (f32, `mg83`, 39,780 particles, `taichi-sph bench --sizes 4e4 --dims 3
---precisions f32`) it cut the Newton iterations per particle-step from 0.42 to
-0.28.  Steps of length 0 (the start) start from h_a^n and reset the history.
+in smooth flow lands within the tolerance more often than h_a^n does.  Steps of
+length 0 (the start) start from h_a^n and reset the history.
 A Newton step shorter than 10 tol h_a is taken without a new neighbour sum (the
 sum is redone only where h changes significantly, as in Price & Monaghan 2004,
 MNRAS 348, 139): rho_a is carried to the new h_a to first order, rho + (d rho /
 dh) dh, off the sum at that h by ~ d^2 (10 tol)^2 rho, far below tol rho, and
 Omega_a, the velocity derivatives and the models' sums stay those of the last
-sum, at an h within 10 tol of the stored one.  In the tube above this cut the
-iterations to 0.07 (f32); in f64 (tol 1e-7) from 0.44 to 0.22.
+sum, at an h within 10 tol of the stored one.  Together, in a 3D Sod tube of
+39,780 particles, these cut the Newton iterations per particle-step from 0.30 to
+0.08 in f32 (tol 1e-5) and from about 0.44 to 0.22 in f64 (tol 1e-7; docs/speed.md,
+"Fewer h iterations").
 Then rho_a = sum_b m_b W_ab(h_a) and
     Omega_a = 1 + h_a / (d rho_a) sum_b m_b dW_ab(h_a)/dh_a.
 Only particle a's own h enters its density, so the whole iteration runs
 inside one thread; no other particle waits on it.
 
-Velocity derivatives requested by the models (same loop, at the converged h):
+Velocity derivatives requested by the models (same loop, at the h of the last sum):
   div v_a  = -1 / (Omega_a rho_a) sum_b m_b v_ab . grad_a W_ab(h_a)       (Price 2012, eq. 79)
   curl v_a =  1 / (Omega_a rho_a) sum_b m_b v_ab x grad_a W_ab(h_a)       (eq. 80; magnitude kept)
   grad v_a = [sum_b m_b v_ab (x) grad W] [sum_b m_b x_ab (x) grad W]^-1    (linearly exact;
