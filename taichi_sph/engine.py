@@ -173,6 +173,9 @@ class Simulation:
             s.set("frozen", np.asarray(p.frozen, dtype=np.int32))
         if s.adaptive_h:
             s.set("omega", np.ones(n))
+            # the h solve's history: a file without it (one written before it was kept)
+            # resumes with no extrapolation in its first step
+            s.set("h_prev", p.h)
         self.viscosity.initialise()
         by_snapshot = {f.snapshot: f.name for f in s.fields.values() if f.snapshot}
         for name, values in p.extra.items():

@@ -68,3 +68,28 @@ def test_sigkill_then_resume_matches_uninterrupted_run(tmp_path):
                        cwd=ROOT, capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stderr
     assert_same(final_fields(ref), final_fields(out))
+
+
+def test_resume_from_a_file_without_the_h_history(ti_cpu, tmp_path):
+    """A snapshot without the previous step's h (the first guess of the h solve; files
+    written before it was kept have none) still resumes: the first step starts its solve
+    from h itself, so the run ends within the solve's tolerance of the uninterrupted one,
+    not bit for bit."""
+    import h5py
+    kw = dict(n=100, t_end=0.1, viscosity="mm97")
+    run_scene("sod", tmp_path / "a", **kw)
+    c = tmp_path / "c"
+    shutil.copytree(tmp_path / "a", c)
+    for p in io.list_snapshots(c)[3:]:
+        p.unlink()
+    with h5py.File(io.list_snapshots(c)[-1], "r+") as f:
+        del f["PartType0/Restart_h_prev"]
+    from taichi_sph.runner import run
+    from taichi_sph.scene import build_scene
+    run(build_scene("sod", kw), c, resume=True, progress=False)
+    (ta, fa), (tc, fc) = final_fields(tmp_path / "a"), final_fields(c)
+    assert ta == tc
+    for key in ("Densities", "SmoothingLengths", "InternalEnergies"):
+        assert np.allclose(fc[key], fa[key], rtol=1e-5, atol=0.0), key
+    assert np.allclose(fc["Velocities"], fa["Velocities"], rtol=0.0, atol=1e-5)
+    assert not np.array_equal(fc["SmoothingLengths"], fa["SmoothingLengths"])
