@@ -164,6 +164,9 @@ class DensityPass:
         """Density and (adaptive h) smoothing length of every particle, the models'
         neighbour sums beside them (one loop)."""
         h_cap = self.h_cap[None]
+        # a Newton step below 10 tol h is taken without a new sum (module docstring):
+        # its square below small h^2
+        small = 100.0 * self.tol[None] * self.tol[None]
         self.stats[0] = 0
         self.stats[3] = 0
         d = ti.static(self.dim)
@@ -175,12 +178,11 @@ class DensityPass:
         ti.loop_config(serialize=self.s.serial)
         for i in range(self.s.count()):
             if self.s.is_active(i):
-                h = self.s.h[i]
+                h0 = self.s.h[i]
+                h = h0
                 if ti.static(self.adaptive):
-                    h0 = h
                     if dt_in > 0.0:
                         h = ti.min(ti.max(2.0 * h0 - self.h_prev[i], 0.8 * h0), 1.25 * h0)
-                    self.h_prev[i] = h0
                 h = ti.min(h, h_cap)
                 acc = self._evaluate(i, h)
                 if ti.static(self.adaptive):
@@ -189,9 +191,6 @@ class DensityPass:
                     hi = h_cap
                     done = False
                     it = 0
-                    # a Newton step below 10 tol h is taken without a new sum (module
-                    # docstring): its square below (10 tol h)^2
-                    small = 100.0 * self.tol[None] * self.tol[None]
                     while not done and it < MAX_ITER:
                         rho_h = m_eta / ipow(h, d)
                         f = acc.rho - rho_h
@@ -223,8 +222,8 @@ class DensityPass:
                             ti.atomic_add(self.stats[1], 1)
                 self._store(i, acc)
                 if ti.static(self.adaptive):
-                    if not dt_in > 0.0:
-                        self.h_prev[i] = acc.h
+                    # this step's h for the next guess; a step of length 0 keeps no history
+                    self.h_prev[i] = ti.select(dt_in > 0.0, h0, acc.h)
         self.iter_total[None] += ti.cast(self.stats[3], ti.f64)
 
     @ti.func

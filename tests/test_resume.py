@@ -33,15 +33,22 @@ def test_resume_is_bitwise_and_runs_are_deterministic(ti_cpu, tmp_path):
     run_scene("sod", tmp_path / "a", **kw)
     run_scene("sod", tmp_path / "b", **kw)
     assert_same(final_fields(tmp_path / "a"), final_fields(tmp_path / "b"))    # determinism
-    # keep the snapshots up to t = 0.05 only, then resume
-    c = tmp_path / "c"
-    shutil.copytree(tmp_path / "a", c)
-    for p in io.list_snapshots(c)[3:]:
+    c = resume_from_the_third_snapshot(tmp_path / "a", tmp_path / "c", kw)
+    assert_same(final_fields(tmp_path / "a"), final_fields(c))
+
+
+def resume_from_the_third_snapshot(src, dst, kw, edit=None):
+    """Copy run `src` to `dst`, keep its snapshots up to t = 0.05 (the first three), let
+    `edit` change the last one kept, then resume the run there; returns `dst`."""
+    shutil.copytree(src, dst)
+    for p in io.list_snapshots(dst)[3:]:
         p.unlink()
+    if edit is not None:
+        edit(io.list_snapshots(dst)[-1])
     from taichi_sph.runner import run
     from taichi_sph.scene import build_scene
-    run(build_scene("sod", kw), c, resume=True, progress=False)
-    assert_same(final_fields(tmp_path / "a"), final_fields(c))
+    run(build_scene("sod", kw), dst, resume=True, progress=False)
+    return dst
 
 
 def test_sigkill_then_resume_matches_uninterrupted_run(tmp_path):
@@ -76,17 +83,14 @@ def test_resume_from_a_file_without_the_h_history(ti_cpu, tmp_path):
     from h itself, so the run ends within the solve's tolerance of the uninterrupted one,
     not bit for bit."""
     import h5py
+
+    def drop_history(path):
+        with h5py.File(path, "r+") as f:
+            del f["PartType0/Restart_h_prev"]
+
     kw = dict(n=100, t_end=0.1, viscosity="mm97")
     run_scene("sod", tmp_path / "a", **kw)
-    c = tmp_path / "c"
-    shutil.copytree(tmp_path / "a", c)
-    for p in io.list_snapshots(c)[3:]:
-        p.unlink()
-    with h5py.File(io.list_snapshots(c)[-1], "r+") as f:
-        del f["PartType0/Restart_h_prev"]
-    from taichi_sph.runner import run
-    from taichi_sph.scene import build_scene
-    run(build_scene("sod", kw), c, resume=True, progress=False)
+    c = resume_from_the_third_snapshot(tmp_path / "a", tmp_path / "c", kw, drop_history)
     (ta, fa), (tc, fc) = final_fields(tmp_path / "a"), final_fields(c)
     assert ta == tc
     for key in ("Densities", "SmoothingLengths", "InternalEnergies"):
