@@ -93,6 +93,23 @@ class AllPairs(Box):
                 pair_fn(i, j, dx, r2, acc)
 
     @ti.func
+    def particle_at(self, slot):
+        return slot
+
+    @ti.func
+    def for_each_later_pair_neighbour(self, i, slot, zeta, pair_fn: ti.template(),
+                                      acc: ti.template()):
+        """`for_each_pair_neighbour` over the particles after i (= slot) only."""
+        xi = self.s.x[i]
+        hi = self.s.h[i]
+        for j in range(slot + 1, self.s.n_rt[None]):
+            dx = self.min_image(xi - self.s.x[j])
+            r2 = dx.dot(dx)
+            rc = zeta * ti.max(hi, self.s.h[j])
+            if r2 < rc * rc:
+                pair_fn(i, j, dx, r2, acc)
+
+    @ti.func
     def for_each_neighbour(self, i, rmax, pair_fn: ti.template(), acc: ti.template()):
         xi = self.s.x[i]
         rmax2 = rmax * rmax

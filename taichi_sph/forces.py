@@ -11,6 +11,10 @@ gradW_ab = (grad W(h_a) + grad W(h_b)) / 2 (Monaghan 1992, ARA&A 30, 543, eq. 4.
 signal speed v_sig,a = max_b max(c_a + c_b - beta_sig min(0, w_ab), v_visc,ab) for the
 time step (Monaghan 1997, JCP 136, 298, eq. 2.8), v_visc,ab the viscous signal speed
 each model's `pair` reports by the common rule of `viscosity/_forms.py`.
+Every pair term is symmetric or antisymmetric in a <-> b (Pi_ab = Pi_ba for every
+model, tests/test_pair_symmetry.py; the conduction flux q_ab = -q_ba), so a pair's
+share of b follows from a's: runs with serial loops evaluate each pair once and add it
+to both (`forces_body`), which conserves momentum pair by pair.
 """
 
 import taichi as ti
@@ -39,14 +43,18 @@ class ForcePass:
         self.beta_sig = state.scalar(value=physics.beta_sig)
         self.Acc = ti.types.struct(a=ti.types.vector(self.dim, real), du=real, du_av=real,
                                    vsig=real, pterm=real, hi=real, ihi=real, gi=real,
-                                   ci=real)
+                                   ci=real, mi=real)
+        # serial loops: each pair once, its share added to both particles
+        # (`forces_body`)
+        self.half = state.serial
 
     @ti.func
-    def _pair(self, i, j, dx, r2, acc: ti.template()):
+    def _pair_body(self, i, j, dx, r2, acc: ti.template(), half: ti.template()):
         # Every kernel gradient of a pair lies along e_ab = x_ab / r: grad_a W(h) =
         # F(h) e_ab with the scalar F = dW/dr, so the pair's terms are summed as scalars
         # and enter the acceleration as one vector update (fewer operations than one
-        # vector term per gradient)
+        # vector term per gradient).  With `half`, the pair's share of particle j is
+        # added to j's fields here (each pair is visited once, `forces_body`).
         hj = self.s.h[j]
         rc = self.kernel.zeta * ti.max(acc.hi, hj)
         if r2 > 0.0 and r2 < rc * rc:
@@ -59,8 +67,11 @@ class ForcePass:
             mj = self.s.m[j]
             dv = self.s.v[i] - self.s.v[j]
             w = dv.dot(dx) * ir                               # v_ab . e_ab
-            coef = acc.pterm * fi + self.s.pterm[j] * fj      # -(dv_a/dt) . e_ab / m_b
-            acc.du += mj * acc.pterm * fi * w
+            pterm_j = self.s.pterm[j]
+            coef = acc.pterm * fi + pterm_j * fj              # -(dv_a/dt) . e_ab / m_b
+            du_i = acc.pterm * fi * w                         # per unit mass of the other
+            du_j = pterm_j * fj * w
+            du_av = 0.0 * w
             vs = acc.ci + self.s.c[j] - self.beta_sig[None] * ti.min(0.0, w)
             if ti.static(self.has_visc or self.has_cond):
                 fbar = 0.5 * (fi + fj)                        # mean gradient, along e_ab
@@ -69,12 +80,48 @@ class ForcePass:
                     if ti.static(self.has_balsara):
                         pi_ab *= self.balsara.factor(i, j)
                     coef += pi_ab * fbar
-                    acc.du_av += 0.5 * mj * pi_ab * fbar * w
+                    du_av = 0.5 * pi_ab * fbar * w
                     vs = ti.max(vs, vs_visc)
                 if ti.static(self.has_cond):
-                    acc.du += self.cond.pair(i, j, dx, r, dv, fbar)
+                    q = self.cond.pair(i, j, dx, r, dv, fbar)  # antisymmetric
+                    du_i += q
+                    du_j -= q
+            acc.du += mj * du_i
+            acc.du_av += mj * du_av
             acc.a -= (mj * coef * ir) * dx
             acc.vsig = ti.max(acc.vsig, vs)
+            if ti.static(half):
+                if self.s.is_active(j):
+                    self.s.a[j] += (acc.mi * coef * ir) * dx
+                    self.s.du[j] += acc.mi * (du_j + du_av)
+                    self.s.vsig[j] = ti.max(self.s.vsig[j], vs)
+                    if ti.static(self.has_visc):
+                        self.s.du_av[j] += acc.mi * du_av
+
+    @ti.func
+    def _pair(self, i, j, dx, r2, acc: ti.template()):
+        self._pair_body(i, j, dx, r2, acc, False)
+
+    @ti.func
+    def _pair_half(self, i, j, dx, r2, acc: ti.template()):
+        self._pair_body(i, j, dx, r2, acc, True)
+
+    @ti.func
+    def _acc(self, i):
+        hi = self.s.h[i]
+        ihi = 1.0 / hi
+        return self.Acc(a=ti.Vector.zero(self.s.real, self.dim), du=0.0, du_av=0.0,
+                        vsig=2.0 * self.s.c[i], pterm=self.s.pterm[i], hi=hi, ihi=ihi,
+                        gi=self.kernel.sigma * ipow(ihi, self.dim + 1), ci=self.s.c[i],
+                        mi=self.s.m[i])
+
+    @ti.func
+    def _clear(self, i):
+        self.s.a[i] = ti.Vector.zero(self.s.real, self.dim)
+        self.s.du[i] = 0.0
+        self.s.vsig[i] = 2.0 * self.s.c[i]
+        if ti.static(self.has_visc):
+            self.s.du_av[i] = 0.0
 
     @ti.kernel
     def _forces(self):
@@ -82,27 +129,43 @@ class ForcePass:
 
     @ti.func
     def forces_body(self):
-        """Accelerations, du/dt and signal speeds of every particle (one loop)."""
-        ti.loop_config(serialize=self.s.serial)
-        for i in range(self.s.count()):
-            if self.s.is_active(i):
-                hi = self.s.h[i]
-                ihi = 1.0 / hi
-                acc = self.Acc(a=ti.Vector.zero(self.s.real, self.dim), du=0.0, du_av=0.0,
-                               vsig=2.0 * self.s.c[i], pterm=self.s.pterm[i], hi=hi, ihi=ihi,
-                               gi=self.kernel.sigma * ipow(ihi, self.dim + 1), ci=self.s.c[i])
-                self.search.for_each_pair_neighbour(i, self.kernel.zeta, self._pair, acc)
-                self.s.a[i] = acc.a
-                self.s.du[i] = acc.du + acc.du_av
-                self.s.vsig[i] = acc.vsig
-                if ti.static(self.has_visc):
-                    self.s.du_av[i] = acc.du_av
-            else:
-                self.s.a[i] = ti.Vector.zero(self.s.real, self.dim)
-                self.s.du[i] = 0.0
-                self.s.vsig[i] = 2.0 * self.s.c[i]
-                if ti.static(self.has_visc):
-                    self.s.du_av[i] = 0.0
+        """Accelerations, du/dt and signal speeds of every particle.  Parallel loops
+        gather: each particle sums all its pairs (one loop, no two threads write the
+        same particle).  Serial loops visit each pair once and add its terms to both
+        particles, antisymmetric ones with opposite signs (Newton's third law; half the
+        pair evaluations): a loop clears the sums, then one runs over the slots of the
+        cell order, each slot's particle taking its pairs with the later slots.  The
+        two agree to round-off (the order of the sums differs), and each is the same
+        bits from run to run."""
+        if ti.static(self.half):
+            ti.loop_config(serialize=True)
+            for i in range(self.s.count()):
+                self._clear(i)
+            ti.loop_config(serialize=True)
+            for slot in range(self.s.count()):
+                i = self.search.particle_at(slot)
+                acc = self._acc(i)
+                self.search.for_each_later_pair_neighbour(i, slot, self.kernel.zeta,
+                                                          self._pair_half, acc)
+                if self.s.is_active(i):
+                    self.s.a[i] += acc.a
+                    self.s.du[i] += acc.du + acc.du_av
+                    self.s.vsig[i] = ti.max(self.s.vsig[i], acc.vsig)
+                    if ti.static(self.has_visc):
+                        self.s.du_av[i] += acc.du_av
+        else:
+            ti.loop_config(serialize=self.s.serial)
+            for i in range(self.s.count()):
+                if self.s.is_active(i):
+                    acc = self._acc(i)
+                    self.search.for_each_pair_neighbour(i, self.kernel.zeta, self._pair, acc)
+                    self.s.a[i] = acc.a
+                    self.s.du[i] = acc.du + acc.du_av
+                    self.s.vsig[i] = acc.vsig
+                    if ti.static(self.has_visc):
+                        self.s.du_av[i] = acc.du_av
+                else:
+                    self._clear(i)
 
     def run(self) -> None:
         self._forces()

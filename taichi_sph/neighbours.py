@@ -28,7 +28,9 @@ The neighbour loop is written once, `_loop`, with two entry points:
   for_each_neighbour(i, rmax, pair_fn, acc)     every j with |x_ij| < rmax (gather);
   for_each_pair_neighbour(i, zeta, pair_fn, acc) every j with |x_ij| < zeta max(h_i, h_j)
       (the symmetric pairs of the force pass: pair_fn sees every j within
-      zeta max(h_i, h_near), a superset, and keeps the pairs its condition asks for).
+      zeta max(h_i, h_near), a superset, and keeps the pairs its condition asks for);
+  for_each_later_pair_neighbour(i, slot, zeta, pair_fn, acc) the same j in the slots
+      after i's own (`particle_at(slot)` = i): over every slot, each pair once.
 Passes supply `pair_fn(i, j, dx, r2, acc)`, called with dx = x_i - x_j (minimum
 image) and r2 = |dx|^2, for j = i too.
 """
@@ -328,14 +330,27 @@ class Grid(Box):
 
     @ti.func
     def for_each_neighbour(self, i, rmax, pair_fn: ti.template(), acc: ti.template()):
-        self._loop(i, rmax, 0.0, pair_fn, acc, False)
+        self._loop(i, rmax, 0.0, pair_fn, acc, False, 0)
 
     @ti.func
     def for_each_pair_neighbour(self, i, zeta, pair_fn: ti.template(), acc: ti.template()):
         # cell_id[i] is particle i's cell at the last build (positions do not move
         # between the build and the passes)
         self._loop(i, zeta * ti.max(self.s.h[i], self.h_near[self.cell_id[i]]), zeta, pair_fn,
-                   acc, True)
+                   acc, True, 0)
+
+    @ti.func
+    def particle_at(self, slot):
+        """The particle in `slot` of the cell order (`perm`)."""
+        return self.perm[slot]
+
+    @ti.func
+    def for_each_later_pair_neighbour(self, i, slot, zeta, pair_fn: ti.template(),
+                                      acc: ti.template()):
+        """`for_each_pair_neighbour` restricted to the slots after i's own `slot`: a
+        loop over every slot in order visits each pair once (`forces.py`, serial runs)."""
+        self._loop(i, zeta * ti.max(self.s.h[i], self.h_near[self.cell_id[i]]), zeta, pair_fn,
+                   acc, True, slot + 1)
 
     @ti.func
     def _range(self, k: ti.template(), xk, w):
@@ -381,13 +396,14 @@ class Grid(Box):
 
     @ti.func
     def _loop(self, i, rmax, zeta, pair_fn: ti.template(), acc: ti.template(),
-              symmetric: ti.template()):
+              symmetric: ti.template(), first):
         # Cells are numbered with x fastest, so the cells of one row (fixed y, z) that
         # the search sphere touches hold one contiguous run of particle slots: the loop
         # walks rows (pruned by their distance in y, z) and, per row, the run of cells
         # that the sphere's chord at that row covers in x -- no per-cell overhead, and
         # the chord keeps the candidates close to the sphere.  A periodic wrap in x
         # splits a run in two (parts 0 and 2 are the images across the two ends).
+        # Slots before `first` are skipped.
         xi = self.s.x[i]
         rmax2 = rmax * rmax
         d = ti.static(self.dim)
@@ -443,7 +459,8 @@ class Grid(Box):
                             x0 -= self.box[None][0]
                     if a <= b:
                         xs[0] = x0
-                        for slot in range(self.start[base + a], self.start[base + b + 1]):
+                        for slot in range(ti.max(first, self.start[base + a]),
+                                          self.start[base + b + 1]):
                             j = self.perm[slot]
                             dx = xs - self.s.x[j]
                             for k in ti.static(range(d)):

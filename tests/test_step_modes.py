@@ -1,10 +1,12 @@
 """A step gives the same bits whichever way it is launched: one fused launch, one
-launch per phase (`Simulation.phases`), particle loops serial or parallel
-(`Simulation(serial=...)`), or many steps in one launch (`Simulation.advance` past
-`many_after` steps).
+launch per phase (`Simulation.phases`), or many steps in one launch
+(`Simulation.advance` past `many_after` steps).
 Every sum of a pass runs over one particle's neighbours in a fixed order, and the
 reductions across particles are order-free (max, min, integer counts), so none of
-these choices may change a result."""
+these choices may change a result.  Serial and parallel particle loops
+(`Simulation(serial=...)`) agree to round-off: serial loops evaluate each force pair
+once and add it to both particles (`forces.py`), parallel ones gather, so the terms of
+a particle's sums come in another order."""
 import numpy as np
 import pytest
 
@@ -28,14 +30,32 @@ def _run(scene_args, *, phases, serial, steps=25):
 @pytest.mark.parametrize("scene_args", [
     {"dim": 1, "n": 160, "viscosity": "mg83"},
     {"dim": 2, "n": 48, "rows": 20, "viscosity": "cd10", "conductivity": "price08"},
-], ids=["1d-mg83", "2d-cd10-price08"])
-def test_fused_split_serial_and_parallel_steps_agree_bit_for_bit(ti_cpu, scene_args):
+    {"dim": 2, "n": 48, "rows": 20, "viscosity": "recon_ws"},
+], ids=["1d-mg83", "2d-cd10-price08", "2d-recon_ws"])
+def test_fused_and_split_steps_agree_bit_for_bit_serial_and_parallel_to_round_off(
+        ti_cpu, scene_args):
     ref = _run(scene_args, phases=False, serial=True)
-    for phases, serial in ((True, True), (False, False)):
-        other = _run(scene_args, phases=phases, serial=serial)
-        assert set(other) == set(ref)
+    split = _run(scene_args, phases=True, serial=True)
+    assert set(split) == set(ref)
+    for name in ref:
+        assert np.array_equal(ref[name], split[name]), name
+    for phases in (False, True):
+        par = _run(scene_args, phases=phases, serial=False)
+        assert set(par) == set(ref)
         for name in ref:
-            assert np.array_equal(ref[name], other[name]), (phases, serial, name)
+            a, b = ref[name], par[name]
+            if a.dtype.kind != "f":
+                assert np.array_equal(a, b), (phases, name)
+                continue
+            # 25 steps of a shock tube, f64: far below any physical difference (a force
+            # pair missed or counted twice moves these by 1e-3 and more)
+            scale = max(float(np.max(np.abs(b))), 1e-300)
+            assert np.max(np.abs(a - b)) <= 1e-9 * scale, (phases, name)
+        # the parallel launch modes among themselves: bit for bit
+        if phases:
+            for name in ref:
+                assert np.array_equal(par[name], par_fused[name]), name
+        par_fused = par
     assert float(ref["t"]) > 0.0
 
 

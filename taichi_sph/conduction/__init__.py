@@ -2,8 +2,9 @@
 
 Every model is one file `NAME.py` here defining `MODEL = <class>`, a subclass of
 `base.ConductivityModel` (`taichi_sph.models.ModelBase`) whose `name` is NAME; it
-supplies `params`, `needs`, and `pair(i, j, dx, r, dv, gradW_bar)` giving the
-contribution of neighbour j to du_i/dt.  The force pass owns the loop.
+supplies `params`, `needs`, and `pair(i, j, dx, r, dv, gradW_bar)` giving the pair's
+heat flux per unit mass q_ab, antisymmetric (q_ba = -q_ab): neighbour j adds m_j q_ab
+to du_i/dt and i adds -m_i q_ab to du_j/dt.  The force pass owns the loop.
 """
 from __future__ import annotations
 

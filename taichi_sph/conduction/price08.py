@@ -35,8 +35,8 @@ class Price2008(ConductivityModel):
             vsig_u = ti.sqrt(ti.abs(self.s.P[i] - self.s.P[j]) / rho_ab)
         else:
             vsig_u = ti.abs(dv.dot(dx)) / r
-        return (self.s.m[j] / rho_ab * self.alpha_u[None] * vsig_u
-                * (self.s.u[i] - self.s.u[j]) * dwdr_bar)
+        # per unit mass of the neighbour: du_a/dt += m_b q_ab (the force pass)
+        return self.alpha_u[None] * vsig_u * (self.s.u[i] - self.s.u[j]) * dwdr_bar / rho_ab
 
 
 MODEL = Price2008

@@ -19,8 +19,9 @@ Every model is one file `NAME.py` here defining `MODEL = <class>`, a subclass of
             `density_store(i, acc)` keeps the result (e.g. a limiter), after the
             velocity derivatives of particle i are written; neighbours' values read
             there are the previous step's.
-The force pass owns the neighbour loop: it applies Pi_ab with the mean kernel
-gradient (Monaghan 1992, ARA&A 30, 543, eqs. 4.1-4.2):
+The force pass owns the neighbour loop: it applies Pi_ab, which must equal Pi_ba (serial
+runs evaluate each pair once, for both particles), with the mean kernel gradient
+(Monaghan 1992, ARA&A 30, 543, eqs. 4.1-4.2):
   dv_a/dt -= sum_b m_b Pi_ab gradW_ab,   du_a/dt += 1/2 sum_b m_b Pi_ab v_ab . gradW_ab.
 """
 from ..registry import Registry
