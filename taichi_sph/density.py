@@ -106,15 +106,18 @@ class DensityPass:
         f = self.kernel.f(q)
         df = self.kernel.df(q)
         acc.rho += mj * f
-        for q in ti.static(range(len(self.hooks))):
-            self.hooks[q].density_pair(i, j, dx, r, f, df, acc)
+        # one division per pair, shared with the hooks (0 for the particle itself,
+        # where dx = 0)
+        ir = ti.select(r > 0.0, 1.0 / r, 0.0)
+        dv = self.s.v[i] - self.s.v[j]
+        for k in ti.static(range(len(self.hooks))):
+            self.hooks[k].density_pair(i, j, dx, r, ir, dv, f, df, acc)
         if ti.static(self.adaptive):
             acc.drho += mj * (self.dim * f + q * df)          # -h^(d+1)/sigma dW/dh
         if r > 0.0:
             acc.nn += 1.0
             if ti.static(len(self.products) > 0):
-                mgw = (mj * df / r) * dx                      # m_b h^(d+1)/sigma grad W
-                dv = self.s.v[i] - self.s.v[j]
+                mgw = (mj * df * ir) * dx                     # m_b h^(d+1)/sigma grad W
                 if ti.static("div_v" in self.products):
                     acc.divv += dv.dot(mgw)
                 if ti.static("curl_v" in self.products):

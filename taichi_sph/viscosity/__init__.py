@@ -13,9 +13,10 @@ Every model is one file `NAME.py` here defining `MODEL = <class>`, a subclass of
             evolution of alpha_a), with the step's dt;
   density_* (optional) neighbour sums gathered in the density pass: with
             `density_slots` > 0 (set by the class, or by `allocate` where it
-            depends on the options), `density_pair(i, j, dx, r, f, df, acc)` adds
-            into acc.hk[hook_base + k] (f, df: the kernel's f(q), f'(q) at the
-            pair, before the normalisation sigma / h^d, resp. sigma / h^(d+1)) and
+            depends on the options), `density_pair(i, j, dx, r, ir, dv, f, df, acc)`
+            adds into acc.hk[hook_base + k] (ir = 1/r, 0 for the particle itself;
+            dv = v_a - v_b; f, df: the kernel's f(q), f'(q) at the pair, before the
+            normalisation sigma / h^d, resp. sigma / h^(d+1)) and
             `density_store(i, acc)` keeps the result (e.g. a limiter), after the
             velocity derivatives of particle i are written; neighbours' values read
             there are the previous step's.

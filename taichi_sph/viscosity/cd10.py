@@ -104,7 +104,7 @@ class CullenDehnen2010(ViscosityModel):
     density_slots = 2                                        # sum for R, max for v_sig
 
     @ti.func
-    def density_pair(self, i, j, dx, r, f, df, acc: ti.template()):
+    def density_pair(self, i, j, dx, r, ir, dv, f, df, acc: ti.template()):
         # sum of sgn m_b f(q) (the normalisation sigma / h_a^d of W is applied in store);
         # neighbours' div v is that of the previous step: this step's is being written
         # by the same pass
@@ -114,9 +114,10 @@ class CullenDehnen2010(ViscosityModel):
         sgn = ti.select(div_j > 0.0, 1.0, 0.0) - ti.select(div_j < 0.0, 1.0, 0.0)
         sgn = ti.select(div_j < 0.5 * _UNSET, sgn, 0.0)        # 0 while unseeded
         acc.hk[b] += sgn * self.s.m[j] * f
-        if r > 0.0:
-            w = (self.s.v[i] - self.s.v[j]).dot(dx) / r
-            acc.hk[b + 1] = ti.max(acc.hk[b + 1], 0.5 * self.s.c[j] - ti.min(0.0, w))
+        # the particle itself (ir = 0) adds c_a / 2, which `density_store`'s max with
+        # c_a already covers: no branch
+        w = dv.dot(dx) * ir
+        acc.hk[b + 1] = ti.max(acc.hk[b + 1], 0.5 * self.s.c[j] - ti.min(0.0, w))
 
     @ti.func
     def density_store(self, i, acc):

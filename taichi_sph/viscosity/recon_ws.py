@@ -114,13 +114,13 @@ class ReconstructedWadsley(Reconstruction, Wadsley2017):
 
     # ---- density pass: CD10's R_a and v_sig,a, and the approach ratio q_a ----
     @ti.func
-    def density_pair(self, i, j, dx, r, f, df, acc: ti.template()):
-        Wadsley2017.density_pair(self, i, j, dx, r, f, df, acc)
+    def density_pair(self, i, j, dx, r, ir, dv, f, df, acc: ti.template()):
+        Wadsley2017.density_pair(self, i, j, dx, r, ir, dv, f, df, acc)
         b = ti.static(self.hook_base + self.q_slot)
         if r > 0.0:
             # r w_ab and r w_lin,ab: q = max(0, w_lin - w) / (c_ab + |w_lin|) with both
             # sides times r
-            rw = (self.s.v[i] - self.s.v[j]).dot(dx)
+            rw = dv.dot(dx)
             # (grad v)_a of the previous step: only this thread writes it, after the pass
             rw_lin = dx.dot(self.s.grad_v[i] @ dx)
             c_ab = 0.5 * (self.s.c[i] + self.s.c[j])     # c is set before the pass's loop

@@ -120,16 +120,15 @@ class Wadsley2017(CullenDehnen2010):
 
     # ---- density pass: CD10's R_a and v_sig,a, and (normal=pressure) grad P_a ----
     @ti.func
-    def density_pair(self, i, j, dx, r, f, df, acc: ti.template()):
-        CullenDehnen2010.density_pair(self, i, j, dx, r, f, df, acc)
+    def density_pair(self, i, j, dx, r, ir, dv, f, df, acc: ti.template()):
+        CullenDehnen2010.density_pair(self, i, j, dx, r, ir, dv, f, df, acc)
         if ti.static(self.by_pressure and self.dim > 1):
             b = ti.static(self.hook_base + self.gradp_slot)
-            if r > 0.0:
-                w = self.s.m[j] * df / r
-                if ti.static(self.physics.eos == "ideal"):
-                    w *= self.s.u[j]
-                for k in ti.static(range(self.dim)):
-                    acc.hk[b + k] += w * dx[k]
+            w = self.s.m[j] * df * ir                  # 0 for the particle itself
+            if ti.static(self.physics.eos == "ideal"):
+                w *= self.s.u[j]
+            for k in ti.static(range(self.dim)):
+                acc.hk[b + k] += w * dx[k]
 
     @ti.func
     def density_store(self, i, acc):
