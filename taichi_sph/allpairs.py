@@ -83,14 +83,7 @@ class AllPairs(Box):
     # unroll and vectorise them (`State.upto`)
     @ti.func
     def for_each_pair_neighbour(self, i, zeta, pair_fn: ti.template(), acc: ti.template()):
-        xi = self.s.x[i]
-        hi = self.s.h[i]
-        for j in range(self.s.n_rt[None]):
-            dx = self.min_image(xi - self.s.x[j])
-            r2 = dx.dot(dx)
-            rc = zeta * ti.max(hi, self.s.h[j])
-            if r2 < rc * rc:
-                pair_fn(i, j, dx, r2, acc)
+        self.for_each_later_pair_neighbour(i, -1, zeta, pair_fn, acc)
 
     @ti.func
     def particle_at(self, slot):
@@ -99,7 +92,8 @@ class AllPairs(Box):
     @ti.func
     def for_each_later_pair_neighbour(self, i, slot, zeta, pair_fn: ti.template(),
                                       acc: ti.template()):
-        """`for_each_pair_neighbour` over the particles after i (= slot) only."""
+        """`for_each_pair_neighbour` over the particles after `slot` only (slot = i, or
+        -1 for all of them)."""
         xi = self.s.x[i]
         hi = self.s.h[i]
         for j in range(slot + 1, self.s.n_rt[None]):

@@ -334,10 +334,7 @@ class Grid(Box):
 
     @ti.func
     def for_each_pair_neighbour(self, i, zeta, pair_fn: ti.template(), acc: ti.template()):
-        # cell_id[i] is particle i's cell at the last build (positions do not move
-        # between the build and the passes)
-        self._loop(i, zeta * ti.max(self.s.h[i], self.h_near[self.cell_id[i]]), zeta, pair_fn,
-                   acc, True, 0)
+        self.for_each_later_pair_neighbour(i, -1, zeta, pair_fn, acc)
 
     @ti.func
     def particle_at(self, slot):
@@ -347,8 +344,11 @@ class Grid(Box):
     @ti.func
     def for_each_later_pair_neighbour(self, i, slot, zeta, pair_fn: ti.template(),
                                       acc: ti.template()):
-        """`for_each_pair_neighbour` restricted to the slots after i's own `slot`: a
-        loop over every slot in order visits each pair once (`forces.py`, serial runs)."""
+        """`for_each_pair_neighbour` restricted to the slots after `slot` (i's own; -1
+        for every slot): a loop over every slot in order visits each pair once
+        (`forces.py`, serial runs)."""
+        # cell_id[i] is particle i's cell at the last build (positions do not move
+        # between the build and the passes)
         self._loop(i, zeta * ti.max(self.s.h[i], self.h_near[self.cell_id[i]]), zeta, pair_fn,
                    acc, True, slot + 1)
 

@@ -39,11 +39,13 @@ def test_fused_and_split_steps_agree_bit_for_bit_serial_and_parallel_to_round_of
     assert set(split) == set(ref)
     for name in ref:
         assert np.array_equal(ref[name], split[name]), name
-    for phases in (False, True):
-        par = _run(scene_args, phases=phases, serial=False)
-        assert set(par) == set(ref)
+    par = {phases: _run(scene_args, phases=phases, serial=False) for phases in (False, True)}
+    for name in ref:                 # the parallel launch modes among themselves: bit for bit
+        assert np.array_equal(par[False][name], par[True][name]), name
+    for phases, other in par.items():
+        assert set(other) == set(ref)
         for name in ref:
-            a, b = ref[name], par[name]
+            a, b = ref[name], other[name]
             if a.dtype.kind != "f":
                 assert np.array_equal(a, b), (phases, name)
                 continue
@@ -51,11 +53,6 @@ def test_fused_and_split_steps_agree_bit_for_bit_serial_and_parallel_to_round_of
             # pair missed or counted twice moves these by 1e-3 and more)
             scale = max(float(np.max(np.abs(b))), 1e-300)
             assert np.max(np.abs(a - b)) <= 1e-9 * scale, (phases, name)
-        # the parallel launch modes among themselves: bit for bit
-        if phases:
-            for name in ref:
-                assert np.array_equal(par[name], par_fused[name]), name
-        par_fused = par
     assert float(ref["t"]) > 0.0
 
 
