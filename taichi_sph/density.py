@@ -136,12 +136,16 @@ class DensityPass:
                     acc.diva += (self.s.a[i] - self.s.a[j]).dot(mgw)
 
     @ti.func
+    def _zero(self, h):
+        return self.Acc(h=h, ih=1.0 / h, rho=0.0, drho=0.0, nn=0.0, divv=0.0, diva=0.0,
+                        curl=ti.Vector.zero(self.s.real, 3),
+                        gv=ti.Matrix.zero(self.s.real, self.dim, self.dim),
+                        gx=ti.Matrix.zero(self.s.real, self.dim, self.dim),
+                        hk=ti.Vector.zero(self.s.real, max(1, self.n_hk)))
+
+    @ti.func
     def _evaluate(self, i, h):
-        acc = self.Acc(h=h, ih=1.0 / h, rho=0.0, drho=0.0, nn=0.0, divv=0.0, diva=0.0,
-                       curl=ti.Vector.zero(self.s.real, 3),
-                       gv=ti.Matrix.zero(self.s.real, self.dim, self.dim),
-                       gx=ti.Matrix.zero(self.s.real, self.dim, self.dim),
-                       hk=ti.Vector.zero(self.s.real, max(1, self.n_hk)))
+        acc = self._zero(h)
         self.search.for_each_neighbour(i, self.kernel.zeta * h, self._pair, acc)
         w = self.kernel.sigma * ipow(acc.ih, self.dim)        # W = w f(q)
         g = w * acc.ih                                        # dW/dr = g f'(q)
@@ -187,35 +191,42 @@ class DensityPass:
                     if dt_in > 0.0:
                         h = ti.min(ti.max(2.0 * h0 - self.h_prev[i], 0.8 * h0), 1.25 * h0)
                 h = ti.min(h, h_cap)
-                acc = self._evaluate(i, h)
-                if ti.static(self.adaptive):
-                    m_eta = self.s.m[i] * ipow(self.eta[None], d)
-                    lo = 0.0 * h
-                    hi = h_cap
-                    done = False
-                    it = 0
-                    while not done and it < MAX_ITER:
-                        rho_h = m_eta / ipow(h, d)
-                        f = acc.rho - rho_h
-                        if ti.abs(f) < self.tol[None] * rho_h:
-                            done = True
-                        else:
-                            if f < 0.0:
-                                lo = h
-                            else:
-                                hi = h
-                            fp = acc.drho + d * rho_h / h
-                            h_new = h - f / fp
-                            if fp <= 0.0 or h_new <= lo or h_new >= hi:
-                                h_new = 0.5 * (lo + hi)
-                            elif (h_new - h) * (h_new - h) < small * h * h:
-                                acc.rho += acc.drho * (h_new - h)
-                                acc.h = h_new
+                m_eta = self.s.m[i] * ipow(self.eta[None], d)
+                lo = 0.0 * h
+                hi = h_cap
+                done = False
+                it = 0
+                acc = self._zero(h)
+                # one neighbour sum per pass, the first at the guess; the loop is its only
+                # call site, so the neighbour loop is compiled once
+                again = True
+                while again:
+                    acc = self._evaluate(i, h)
+                    again = False
+                    if ti.static(self.adaptive):
+                        if it < MAX_ITER:
+                            rho_h = m_eta / ipow(h, d)
+                            f = acc.rho - rho_h
+                            if ti.abs(f) < self.tol[None] * rho_h:
                                 done = True
-                            if not done:
-                                h = h_new
-                                acc = self._evaluate(i, h)
-                                it += 1
+                            else:
+                                if f < 0.0:
+                                    lo = h
+                                else:
+                                    hi = h
+                                fp = acc.drho + d * rho_h / h
+                                h_new = h - f / fp
+                                if fp <= 0.0 or h_new <= lo or h_new >= hi:
+                                    h_new = 0.5 * (lo + hi)
+                                elif (h_new - h) * (h_new - h) < small * h * h:
+                                    acc.rho += acc.drho * (h_new - h)
+                                    acc.h = h_new
+                                    done = True
+                                if not done:
+                                    h = h_new
+                                    it += 1
+                                    again = True
+                if ti.static(self.adaptive):
                     ti.atomic_max(self.stats[2], it)
                     ti.atomic_add(self.stats[3], it)
                     if not done:
