@@ -33,6 +33,28 @@ def _fresh_runtime_per_module():
     yield
 
 
+@pytest.fixture(autouse=True)
+def _fresh_runtime_per_test(request):
+    """Start each test on a runtime with no fields (where an earlier test left some).
+    A kernel's key in Taichi's offline cache includes the ids of the fields it reads,
+    and those count up from the runtime's start: on a fresh runtime a run built the
+    way an earlier test built one (in this worker or the other) gets the same ids and
+    loads its kernels from the cache instead of compiling them again.  Tests that share
+    Taichi objects across tests (a class-scoped fixture) are marked `shared_runtime`."""
+    if request.node.get_closest_marker("shared_runtime") is None:
+        fresh_runtime()
+    yield
+
+
+def fresh_runtime():
+    """Restart the runtime where fields exist (`_fresh_runtime_per_test`); for tests that
+    build several runs of one configuration one after another, each after closing the
+    last, so that all but the first load their kernels from the cache."""
+    cur = runtime.current()
+    if cur and _trees() > 0:
+        runtime.init(cur["arch"], cur["precision"], offline_cache=True)
+
+
 def _trees() -> int:
     import taichi as ti
     prog = ti.lang.impl.get_runtime().prog

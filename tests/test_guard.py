@@ -6,6 +6,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from conftest import fresh_runtime
 from taichi_sph import io
 from taichi_sph.engine import Particles
 from taichi_sph.guard import RunGuardError
@@ -59,17 +60,18 @@ def test_restored_last_good_state_is_the_state_before_the_failing_step(ti_cpu):
     assert len(dts) >= 2
     assert sim.guard.restore()
     got = sim.arrays()
+    names = sim.guard.restored_fields()
+    sim.close()
+    fresh_runtime()                # the same run again: its kernels from the cache
     ref = Simulation(sc.physics, sc.particles, sc.box)
     ref.start()
     for dt in dts[:-1]:
         ref.step(dt)
     want = ref.arrays()
-    names = sim.guard.restored_fields()
     assert {"x", "v", "u", "h", "rho", "a", "du", "P", "m", "pid"} <= set(names)
     assert not {"vh", "uh", "c", "vsig", "pterm"} & set(names)      # rebuilt by a step
     for name in names:
         np.testing.assert_array_equal(got[name], want[name], err_msg=name)
-    sim.close()
     ref.close()
 
 

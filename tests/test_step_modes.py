@@ -10,11 +10,13 @@ a particle's sums come in another order."""
 import numpy as np
 import pytest
 
+from conftest import fresh_runtime
 from taichi_sph.engine import Simulation
 from taichi_sph.startup import prepare_run
 
 
 def _run(scene_args, *, phases, serial, steps=25):
+    fresh_runtime()
     sc = prepare_run("sod", scene_args, init=False).scene
     sim = Simulation(sc.physics, sc.particles, sc.box, serial=serial)
     sim.phases = phases
@@ -87,6 +89,7 @@ def test_many_steps_in_one_launch_agree_with_steps_one_by_one(ti_cpu, scene_args
     runs = []
     # (steps per advance, steps taken one launch each before the many-steps launch)
     for chunk, many_after in ((0, 0), (7, 0), (1000, 0), (1000, 13)):
+        fresh_runtime()
         with Simulation(sc.physics, sc.particles, sc.box) as sim:
             assert sim.serial
             sim.many_after = many_after

@@ -91,6 +91,7 @@ def ctl1():
     ctl.close()
 
 
+@pytest.mark.shared_runtime
 class TestViewer1D:
     def test_running_advances_time_and_pause_stops_it(self, ctl1):
         ctl1.set_paused(False)
@@ -250,6 +251,7 @@ def ctl2():
     ctl.close()
 
 
+@pytest.mark.shared_runtime
 class TestViewer2D:
     def test_steps_pause_and_single_step(self, ctl2):
         ctl2.set_paused(False)

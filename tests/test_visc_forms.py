@@ -267,9 +267,14 @@ def assert_pairs_symmetric(viscosity, params=None, seed=5):
 def sod_l1_against_mg83(viscosity, n=200, factor=1.5, **overrides):
     """L1(rho) of the Sod tube (exact solution, scene metric) for this model and for
     mg83 in the same session; returns both and the run of the model."""
-    from conftest import run_scene
-    res = run_scene("sod", n=n, viscosity=viscosity, **overrides)
+    from conftest import fresh_runtime, run_scene
+    # the reference first, each run first on its runtime: the mg83 run is the same in
+    # every model's test and loads its kernels from the cache after the first
     ref = run_scene("sod", n=n, viscosity="mg83")
-    l1, l1_ref = res.record["metrics"]["L1_rho"], ref.record["metrics"]["L1_rho"]
+    l1_ref = ref.record["metrics"]["L1_rho"]
+    ref.sim.close()
+    fresh_runtime()
+    res = run_scene("sod", n=n, viscosity=viscosity, **overrides)
+    l1 = res.record["metrics"]["L1_rho"]
     assert l1 < factor * l1_ref, (l1, l1_ref)
     return l1, l1_ref, res

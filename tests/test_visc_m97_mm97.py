@@ -14,6 +14,8 @@ N = 400
 SOD = solve_riemann(RiemannState(1.0, 0.0, 1.0), RiemannState(0.125, 0.0, 0.1), 1.4)
 X0 = 0.5
 _RUNS: dict = {}
+# the runs of `sod_run` live across this file's tests
+pytestmark = pytest.mark.shared_runtime
 
 
 def sod_run(**overrides):
