@@ -15,12 +15,28 @@ def vulkan_available() -> bool:
     return any(os.path.isdir(d) and os.listdir(d) for d in icd_dirs)
 
 
+# Taichi's own IR optimisation level for the tests: 0 compiles a step in about half the
+# time of the default (1) and gives the same bits (tests/test_opt_level.py asserts it;
+# runs of the package itself, and the tests that start the CLI, use the default)
+OPT_LEVEL = 0
+
+
+def _init(arch, precision):
+    runtime.init(arch, precision, offline_cache=True, opt_level=OPT_LEVEL)
+
+
 def use_runtime(arch="cpu", precision="f64"):
     """Start (or keep) the Taichi runtime with this arch and precision."""
     cur = runtime.current()
-    if cur.get("arch") != arch or cur.get("precision") != precision:
-        runtime.init(arch, precision, offline_cache=True)
+    if (cur.get("arch") != arch or cur.get("precision") != precision
+            or _opt_level() != OPT_LEVEL):
+        _init(arch, precision)
     return runtime.current()
+
+
+def _opt_level() -> int:
+    import taichi as ti
+    return ti.lang.impl.current_cfg().opt_level
 
 
 @pytest.fixture(autouse=True, scope="module")
@@ -29,7 +45,7 @@ def _fresh_runtime_per_module():
     hundred field trees per process) by starting each module on a fresh runtime."""
     cur = runtime.current()
     if cur and _trees() > 50:
-        runtime.init(cur["arch"], cur["precision"], offline_cache=True)
+        _init(cur["arch"], cur["precision"])
     yield
 
 
@@ -51,8 +67,8 @@ def fresh_runtime():
     build several runs of one configuration one after another, each after closing the
     last, so that all but the first load their kernels from the cache."""
     cur = runtime.current()
-    if cur and _trees() > 0:
-        runtime.init(cur["arch"], cur["precision"], offline_cache=True)
+    if cur and (_trees() > 0 or _opt_level() != OPT_LEVEL):
+        _init(cur["arch"], cur["precision"])
 
 
 def _trees() -> int:
