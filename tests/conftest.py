@@ -56,7 +56,8 @@ def _fresh_runtime_per_test(request):
     and those count up from the runtime's start: on a fresh runtime a run built the
     way an earlier test built one (in this worker or the other) gets the same ids and
     loads its kernels from the cache instead of compiling them again.  Tests that share
-    Taichi objects across tests (a class-scoped fixture) are marked `shared_runtime`."""
+    Taichi objects across tests (a class-scoped fixture, a module's dict of runs) are
+    marked `shared_runtime`."""
     if request.node.get_closest_marker("shared_runtime") is None:
         fresh_runtime()
     yield
