@@ -5,7 +5,7 @@ here for serial and parallel loops, with and without the models' density-pass su
 import numpy as np
 import pytest
 
-from conftest import OPT_LEVEL, fresh_runtime
+from conftest import OPT_LEVEL
 from taichi_sph import runtime
 from taichi_sph.engine import Simulation
 from taichi_sph.startup import prepare_run
@@ -28,8 +28,8 @@ def _run(scene_args, serial, steps=20):
 ], ids=["1d-mg83-serial", "2d-cd10-price08-serial", "2d-recon_ws-parallel"])
 def test_the_default_optimisation_level_gives_the_tests_bits(ti_cpu, scene_args, serial):
     import taichi as ti
+    # (the test starts on a runtime with no fields: conftest's per-test restart)
     assert ti.lang.impl.current_cfg().opt_level == OPT_LEVEL
-    fresh_runtime()
     low = _run(scene_args, serial)
     runtime.init("cpu", "f64", offline_cache=True)          # Taichi's default level
     assert ti.lang.impl.current_cfg().opt_level != OPT_LEVEL
