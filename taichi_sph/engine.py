@@ -22,13 +22,14 @@ from .conduction import conductivity_class
 from .config import ConfigError
 from .density import DensityPass
 from .eos import EquationOfState
+from . import forces
 from .forces import ForcePass
 from .guard import Guard
 from .integrator import Leapfrog
 from .kernel_table import support_neighbours
 from .kernels import Kernel
 from .memory import check_fits
-from .neighbours import SEARCHES
+from .neighbours import SEARCHES, Grid
 from .particles import Particles  # noqa: F401 (re-exported: engine.Particles)
 from .state import State
 from . import step as step_io
@@ -127,8 +128,12 @@ class Simulation:
         self.density = DensityPass(s, self.search, self.kernel, self.eos, physics, products,
                                    hooks=(self.viscosity,),
                                    keep=self.viscosity.previous_products)
+        # parallel CPU runs on the cell grid take each force pair once, slab by slab
+        # (forces.py); GPUs gather
         self.forces = ForcePass(s, self.search, self.kernel, physics, self.viscosity,
-                                self.balsara, self.conductivity)
+                                self.balsara, self.conductivity,
+                                slabs=forces.SLABS and on_cpu()
+                                and isinstance(self.search, Grid))
         self.integrator = Leapfrog(s, self.search, physics, self.eos,
                                    track_av=self.viscosity.name != "none")
         # minimum-image separations need zeta h <= L/2 on periodic axes; elsewhere h is

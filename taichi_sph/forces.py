@@ -14,17 +14,31 @@ each model's `pair` reports by the common rule of `viscosity/_forms.py`.
 Every pair term is symmetric or antisymmetric in a <-> b (Pi_ab = Pi_ba for every
 model, tests/test_pair_symmetry.py; the conduction flux q_ab = -q_ba), so a pair's
 share of b follows from a's: runs with serial loops evaluate each pair once and add it
-to both (`forces_body`), which conserves momentum pair by pair.
+to both (`forces_body`), which conserves momentum pair by pair.  Parallel runs on the
+CPU do the same slab by slab (`ForcePass.slabs`), with the same bits as a serial run;
+on GPUs each particle gathers all its pairs.
 """
+import os
 
 import taichi as ti
 
 from .kernels import ipow
 
+# parallel CPU runs take each pair once, slab by slab (`ForcePass.slabs`); 0 in the
+# environment makes them gather instead (each pair evaluated twice), for comparisons
+SLABS = os.environ.get("TAICHI_SPH_FORCE_SLABS", "1") != "0"
+# loop iterations per slab in the slab loops (`_slab_pairs`)
+SPREAD = 1024
+# how `_pair_body` treats the other particle j of a pair
+GATHER, HALF, HALF_IN_SLAB = 0, 1, 2
+
 
 @ti.data_oriented
 class ForcePass:
-    def __init__(self, state, search, kernel, physics, viscosity, balsara, conductivity):
+    def __init__(self, state, search, kernel, physics, viscosity, balsara, conductivity,
+                 slabs: bool = False):
+        """`slabs`: parallel loops take each pair once, slab by slab (CPU runs with the
+        cell grid; `forces_body`); ignored where the loops are serial."""
         self.s = state
         self.search = search
         self.kernel = kernel
@@ -43,18 +57,24 @@ class ForcePass:
         self.beta_sig = state.scalar(value=physics.beta_sig)
         self.Acc = ti.types.struct(a=ti.types.vector(self.dim, real), du=real, du_av=real,
                                    vsig=real, pterm=real, hi=real, ihi=real, gi=real,
-                                   ci=real, mi=real)
+                                   ci=real, mi=real, cend=ti.i32)
         # serial loops: each pair once, its share added to both particles
         # (`forces_body`)
         self.half = state.serial
+        self.slabs = bool(slabs) and not self.half
+        if self.slabs:
+            # layers per slab, slabs, the task stride of the slab loops
+            # (`_slab_layout`)
+            self.slab = state.scalar(ti.i32, shape=(3,))
 
     @ti.func
-    def _pair_body(self, i, j, dx, r2, acc: ti.template(), half: ti.template()):
+    def _pair_body(self, i, j, dx, r2, acc: ti.template(), mode: ti.template()):
         # Every kernel gradient of a pair lies along e_ab = x_ab / r: grad_a W(h) =
         # F(h) e_ab with the scalar F = dW/dr, so the pair's terms are summed as scalars
         # and enter the acceleration as one vector update (fewer operations than one
-        # vector term per gradient).  With `half`, the pair's share of particle j is
-        # added to j's fields here (each pair is visited once, `forces_body`).
+        # vector term per gradient).  With `mode` HALF the pair's share of particle j
+        # is added to j's fields here (each pair is visited once, `forces_body`); with
+        # HALF_IN_SLAB only where j lies in i's slab (cells below acc.cend).
         hj = self.s.h[j]
         rc = self.kernel.zeta * ti.max(acc.hi, hj)
         if r2 > 0.0 and r2 < rc * rc:
@@ -90,21 +110,30 @@ class ForcePass:
             acc.du_av += mj * du_av
             acc.a -= (mj * coef * ir) * dx
             acc.vsig = ti.max(acc.vsig, vs)
-            if ti.static(half):
-                if self.s.is_active(j):
-                    self.s.a[j] += (acc.mi * coef * ir) * dx
-                    self.s.du[j] += acc.mi * (du_j + du_av)
+            if ti.static(mode != GATHER):
+                add = self.s.is_active(j)
+                if ti.static(mode == HALF_IN_SLAB):
+                    add = add and self.search.cell_id[j] < acc.cend
+                if add:
+                    # plain read-modify-writes, not atomics: no other thread writes j
+                    # (`forces_body`)
+                    self.s.a[j] = self.s.a[j] + (acc.mi * coef * ir) * dx
+                    self.s.du[j] = self.s.du[j] + acc.mi * (du_j + du_av)
                     self.s.vsig[j] = ti.max(self.s.vsig[j], vs)
                     if ti.static(self.has_visc):
-                        self.s.du_av[j] += acc.mi * du_av
+                        self.s.du_av[j] = self.s.du_av[j] + acc.mi * du_av
 
     @ti.func
     def _pair(self, i, j, dx, r2, acc: ti.template()):
-        self._pair_body(i, j, dx, r2, acc, False)
+        self._pair_body(i, j, dx, r2, acc, GATHER)
 
     @ti.func
     def _pair_half(self, i, j, dx, r2, acc: ti.template()):
-        self._pair_body(i, j, dx, r2, acc, True)
+        self._pair_body(i, j, dx, r2, acc, HALF)
+
+    @ti.func
+    def _pair_in_slab(self, i, j, dx, r2, acc: ti.template()):
+        self._pair_body(i, j, dx, r2, acc, HALF_IN_SLAB)
 
     @ti.func
     def _acc(self, i):
@@ -113,7 +142,7 @@ class ForcePass:
         return self.Acc(a=ti.Vector.zero(self.s.real, self.dim), du=0.0, du_av=0.0,
                         vsig=2.0 * self.s.c[i], pterm=self.s.pterm[i], hi=hi, ihi=ihi,
                         gi=self.kernel.sigma * ipow(ihi, self.dim + 1), ci=self.s.c[i],
-                        mi=self.s.m[i])
+                        mi=self.s.m[i], cend=0)
 
     @ti.func
     def _clear(self, i):
@@ -129,43 +158,193 @@ class ForcePass:
 
     @ti.func
     def forces_body(self):
-        """Accelerations, du/dt and signal speeds of every particle.  Parallel loops
-        gather: each particle sums all its pairs (one loop, no two threads write the
-        same particle).  Serial loops visit each pair once and add its terms to both
-        particles, antisymmetric ones with opposite signs (Newton's third law; half the
-        pair evaluations): a loop clears the sums, then one runs over the slots of the
-        cell order, each slot's particle taking its pairs with the later slots.  The
-        two agree to round-off (the order of the sums differs), and each is the same
-        bits from run to run."""
+        """Accelerations, du/dt and signal speeds of every particle.  Serial loops visit
+        each pair once and add its terms to both particles, antisymmetric ones with
+        opposite signs (Newton's third law; half the pair evaluations): a loop clears
+        the sums, then one runs over the slots of the cell order, each slot's particle
+        taking its pairs with the later slots.  Parallel loops on the CPU (`slabs`) do
+        the same slab by slab, in the serial order, so they give the same bits
+        (`_slab_pairs`).  Elsewhere (GPUs) each particle gathers all its pairs (one
+        loop, no two threads write the same particle), which agrees with the others to
+        round-off (the order of the sums differs).  Each is the same bits from run to
+        run."""
         if ti.static(self.half):
             ti.loop_config(serialize=True)
             for i in range(self.s.count()):
                 self._clear(i)
             ti.loop_config(serialize=True)
             for slot in range(self.s.count()):
-                i = self.search.particle_at(slot)
-                acc = self._acc(i)
-                self.search.for_each_later_pair_neighbour(i, slot, self.kernel.zeta,
-                                                          self._pair_half, acc)
-                if self.s.is_active(i):
-                    self.s.a[i] += acc.a
-                    self.s.du[i] += acc.du + acc.du_av
-                    self.s.vsig[i] = ti.max(self.s.vsig[i], acc.vsig)
-                    if ti.static(self.has_visc):
-                        self.s.du_av[i] += acc.du_av
+                self._later_pairs(slot, self.s.n, HALF)
+        elif ti.static(self.slabs):
+            self._slab_pairs()
         else:
-            ti.loop_config(serialize=self.s.serial)
-            for i in range(self.s.count()):
-                if self.s.is_active(i):
+            self._gather(self.s.count())
+
+    @ti.func
+    def _gather(self, n):
+        ti.loop_config(serialize=self.s.serial)
+        for i in range(n):
+            if self.s.is_active(i):
+                acc = self._acc(i)
+                self.search.for_each_pair_neighbour(i, self.kernel.zeta, self._pair, acc)
+                self.s.a[i] = acc.a
+                self.s.du[i] = acc.du + acc.du_av
+                self.s.vsig[i] = acc.vsig
+                if ti.static(self.has_visc):
+                    self.s.du_av[i] = acc.du_av
+            else:
+                self._clear(i)
+
+    @ti.func
+    def _later_pairs(self, slot, cend, mode: ti.template()):
+        """The pairs of the particle in `slot` with the later slots; its own share is
+        added to its fields, the other's as `mode` says (`_pair_body`)."""
+        i = self.search.particle_at(slot)
+        acc = self._acc(i)
+        acc.cend = cend
+        if ti.static(mode == HALF):
+            self.search.for_each_later_pair_neighbour(i, slot, self.kernel.zeta,
+                                                      self._pair_half, acc)
+        else:
+            self.search.for_each_later_pair_neighbour(i, slot, self.kernel.zeta,
+                                                      self._pair_in_slab, acc)
+        if self.s.is_active(i):
+            self.s.a[i] = self.s.a[i] + acc.a
+            self.s.du[i] = self.s.du[i] + (acc.du + acc.du_av)
+            self.s.vsig[i] = ti.max(self.s.vsig[i], acc.vsig)
+            if ti.static(self.has_visc):
+                self.s.du_av[i] = self.s.du_av[i] + acc.du_av
+
+    # ---- each pair once with parallel loops: slabs of cell layers ----
+    # The cells are numbered with `search.slab_axis` slowest, so a slab of whole cell
+    # layers across it is one run of slots, and a slab at least the largest search
+    # radius thick (zeta h_all) pairs only with the slabs next to it: a particle's
+    # pairs with later slots lie in its own slab or the next one (on a periodic slab
+    # axis also: slab 0 with the last).  Two parallel loops over slabs:
+    #   1. every slab's pairs with the next slab add only the later particle's share
+    #      (each slab is written by one task; on a periodic axis the task of the last
+    #      slab but one takes, before its own, slab 0's pairs with the last slab across
+    #      the wrap, which come first in the serial order);
+    #   2. every slab's serial loop over its slots: each particle's own share of all
+    #      its later pairs, the other's only within the slab.
+    # Every particle's sums then take their terms in the order of the serial loop
+    # (the earlier slabs' first, in slot order), so a parallel run gives the bits of a
+    # serial one; a pair across two slabs is evaluated twice, every other once.
+    @ti.func
+    def _slab_layout(self):
+        g = self.search
+        ax = ti.static(g.slab_axis)
+        nz = g.ncell[None][ax]
+        cs = g.cell_size[None][ax]
+        # a slab of t layers is at least the largest search radius thick, with room
+        # for the rounding of positions into layers (a few ulps of nz cells)
+        reach = self.kernel.zeta * g.h_all[None] * (1.0 + self._slack(nz))
+        t = nz
+        if reach < nz * cs:                     # false for NaN too
+            t = ti.max(1, ti.cast(ti.ceil(reach / cs), ti.i32))
+        ns = ti.max(1, nz // t)                 # the last slab takes the extra layers
+        self.slab[None][0] = t
+        self.slab[None][1] = ns
+        self.slab[None][2] = self._stride(ns)
+
+    @ti.func
+    def _slack(self, nz):
+        """Relative room for the rounding of positions into nz layers."""
+        eps = ti.static(1.2e-7 if self.s.real == ti.f32 else 2.3e-16)
+        return 1e-4 + 8.0 * eps * nz
+
+    @ti.func
+    def _stride(self, n):
+        """A step coprime with n near 0.618 n: task q takes slab (q step) mod n, so that
+        the contiguous blocks of tasks that Taichi's CPU threads take each spread over
+        the whole box (slabs can hold very different numbers of particles)."""
+        p = ti.max(1, ti.cast(0.618 * n, ti.i32))
+        done = n <= 1
+        while not done:
+            a = p
+            b = n
+            while b != 0:
+                a, b = b, a % b
+            if a == 1:
+                done = True
+            else:
+                p += 1
+        return p
+
+    @ti.func
+    def _slab_cells(self, k):
+        """The first cell of slab k and the first past it."""
+        g = self.search
+        t = self.slab[None][0]
+        stride = g.layer_stride()
+        hi = (k + 1) * t
+        if k == self.slab[None][1] - 1:
+            hi = g.ncell[None][g.slab_axis]
+        return k * t * stride, hi * stride
+
+    @ti.func
+    def _cross_pairs(self, k):
+        """Slab k's pairs with the next slab (the task of the last slab but one: first
+        slab 0's pairs across the periodic wrap), adding only the later particle's
+        share."""
+        g = self.search
+        ax = ti.static(g.slab_axis)
+        ns = self.slab[None][1]
+        cs = g.cell_size[None][ax]
+        jobs = 1
+        if ti.static(g.periodic[ax]):
+            if ns >= 3 and k == ns - 2:
+                jobs = 2
+        for job in range(jobs):
+            wrap = jobs == 2 and job == 0
+            src = k
+            if wrap:
+                src = 0
+            c_lo, c_hi = self._slab_cells(src)
+            # the pairs with slots from `first` on, the other's share below cell `cend`
+            first = g.start[c_hi]
+            _, cend = self._slab_cells(k + 1)
+            if wrap:
+                last_lo, _ = self._slab_cells(ns - 1)
+                first = g.start[last_lo]
+                cend = g.max_cells + 1
+            # only particles within their search radius of the next slab (or, across
+            # the wrap, of the box's start) can pair with it; the margin covers the
+            # rounding of positions into layers
+            margin = (0.01 + self._slack(g.ncell[None][ax])) * cs
+            top = (c_hi // g.layer_stride()) * cs - margin
+            for slot in range(g.start[c_lo], g.start[c_hi]):
+                i = g.particle_at(slot)
+                z = self.s.x[i][ax]
+                rmax = self.kernel.zeta * ti.max(self.s.h[i], g.h_near[g.cell_id[i]])
+                near = z + rmax >= top
+                if wrap:
+                    near = z - rmax < margin
+                if near:
                     acc = self._acc(i)
-                    self.search.for_each_pair_neighbour(i, self.kernel.zeta, self._pair, acc)
-                    self.s.a[i] = acc.a
-                    self.s.du[i] = acc.du + acc.du_av
-                    self.s.vsig[i] = acc.vsig
-                    if ti.static(self.has_visc):
-                        self.s.du_av[i] = acc.du_av
-                else:
-                    self._clear(i)
+                    acc.cend = cend
+                    g.for_each_later_pair_neighbour(i, first - 1, self.kernel.zeta,
+                                                    self._pair_in_slab, acc)
+
+    @ti.func
+    def _slab_pairs(self):
+        self._slab_layout()
+        for i in range(self.s.n):
+            self._clear(i)
+        # a loop over a few dozen slabs would run as one task on Taichi's CPU backend
+        # (a short range is not split among threads): each slab gets SPREAD iterations,
+        # the first of which does its work
+        ns = self.slab[None][1]
+        for q in range(ns * SPREAD):
+            if q % SPREAD == 0:
+                k = (q // SPREAD) * self.slab[None][2] % ns
+                if k < ns - 1:                  # the last slab has no next one
+                    self._cross_pairs(k)
+        for q in range(ns * SPREAD):
+            if q % SPREAD == 0:
+                c_lo, c_hi = self._slab_cells((q // SPREAD) * self.slab[None][2] % ns)
+                for slot in range(self.search.start[c_lo], self.search.start[c_hi]):
+                    self._later_pairs(slot, c_hi, HALF_IN_SLAB)
 
     def run(self) -> None:
         self._forces()

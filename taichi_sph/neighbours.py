@@ -4,7 +4,8 @@ Grid hashing (Hockney & Eastwood 1988, ch. 8 "chaining mesh"; as used by
 SWIFT and the Taichi SPH examples):
   0. the cell layout: cells CELL_FACTOR x the kernel support of the mean h wide,
      chosen on the device from an order-free sum of h (nothing read back);
-  1. cell index of every particle (cells numbered with x fastest);
+  1. cell index of every particle (cells numbered with the shortest axis fastest and
+     the longest slowest, `Grid.order`; x fastest where the axes are equal);
   2. atomic counts per cell, a parallel exclusive prefix sum (two levels: block
      sums, then every block offsets and scans its own slice; Blelloch 1990,
      "Prefix sums and their applications", sec. 1.4) -> cell start offsets;
@@ -53,6 +54,12 @@ class Grid(Box):
         # (>= 4 in 2D, >= 10 in 3D) where h is near its mean: N/2 cells are enough,
         # and a finer layout is coarsened (`_build`)
         self.max_cells = int(max_cells or max(64, self.n // CELLS_PER_PARTICLE_INV))
+        # the axes in the order of the cell numbering, fastest first: the longest axis
+        # slowest, so that the slabs of cells across it, each one contiguous run of
+        # slots, are as many as the box allows (`forces.py` takes each pair once per
+        # slab); equal lengths keep x fastest
+        self.order = tuple(sorted(range(self.dim), key=lambda k: (self.box_np[k], k)))
+        self.slab_axis = self.order[-1]
         real = state.real
         self.cell_size = state.scalar(shape=(self.dim,), value=self.box_np.tolist())
         self.ncell = state.scalar(ti.i32, shape=(self.dim,), value=[1] * self.dim)
@@ -141,10 +148,19 @@ class Grid(Box):
 
     @ti.func
     def linear(self, c):
-        idx = c[self.dim - 1]
-        for k in ti.static(range(self.dim - 2, -1, -1)):
-            idx = idx * self.ncell[None][k] + c[k]
+        idx = c[self.order[self.dim - 1]]
+        for p in ti.static(range(self.dim - 2, -1, -1)):
+            idx = idx * self.ncell[None][self.order[p]] + c[self.order[p]]
         return idx
+
+    @ti.func
+    def layer_stride(self):
+        """Cells per layer across the slowest axis of the numbering (`slab_axis`): cell c
+        lies in layer c // layer_stride."""
+        stride = 1
+        for p in ti.static(range(self.dim - 1)):
+            stride *= self.ncell[None][self.order[p]]
+        return stride
 
     @ti.func
     def _ncells(self):
@@ -302,8 +318,8 @@ class Grid(Box):
         w = ti.cast(ti.ceil(self.zeta_near[None] * self.h_all[None]
                             / self.cell_size[None][axis]), ti.i32)
         stride = 1
-        for k in ti.static(range(axis)):
-            stride *= self.ncell[None][k]
+        for p in ti.static(range(self.order.index(axis))):
+            stride *= self.ncell[None][self.order[p]]
         ti.loop_config(serialize=self.s.serial)
         for c in range(self._ncells()):
             ck = (c // stride) % nk
@@ -397,28 +413,32 @@ class Grid(Box):
     @ti.func
     def _loop(self, i, rmax, zeta, pair_fn: ti.template(), acc: ti.template(),
               symmetric: ti.template(), first):
-        # Cells are numbered with x fastest, so the cells of one row (fixed y, z) that
-        # the search sphere touches hold one contiguous run of particle slots: the loop
-        # walks rows (pruned by their distance in y, z) and, per row, the run of cells
-        # that the sphere's chord at that row covers in x -- no per-cell overhead, and
-        # the chord keeps the candidates close to the sphere.  A periodic wrap in x
-        # splits a run in two (parts 0 and 2 are the images across the two ends).
-        # Slots before `first` are skipped.
+        # The cells of one row (fixed coordinates on every axis but the fastest of the
+        # numbering, `order[0]`) that the search sphere touches hold one contiguous run
+        # of particle slots: the loop walks rows (pruned by their distance across the
+        # row) and, per row, the run of cells that the sphere's chord at that row covers
+        # -- no per-cell overhead, and the chord keeps the candidates close to the
+        # sphere.  A periodic wrap along the row splits a run in two (parts 0 and 2 are
+        # the images across the two ends).  Slots before `first` are skipped.
+        # Vectors below are indexed by physical axis; `p` counts numbering positions.
         xi = self.s.x[i]
         rmax2 = rmax * rmax
         d = ti.static(self.dim)
-        nx = self.ncell[None][0]
+        a0 = ti.static(self.order[0])
+        nx = self.ncell[None][a0]
         lo = ti.Vector([0] * d)
         hi = ti.Vector([0] * d)
         full = ti.Vector([0] * d)
-        for k in ti.static(range(1, d)):
+        for p in ti.static(range(1, d)):
+            k = ti.static(self.order[p])
             lk, hk, fk = self._range(k, xi[k], rmax)
             lo[k] = lk
             hi[k] = hk
             full[k] = fk
-        # rows: one in 1D; y in 2D; (z, y) in 3D, each in increasing unwrapped order
+        # rows: one in 1D; each in increasing unwrapped order of the numbering
         n_rows = 1
-        for k in ti.static(range(1, d)):
+        for p in ti.static(range(1, d)):
+            k = ti.static(self.order[p])
             n_rows *= hi[k] - lo[k] + 1
         for row in range(n_rows):
             xs = xi
@@ -426,10 +446,11 @@ class Grid(Box):
             g2 = 0.0 * rmax
             rest = row
             stride = nx
-            for k in ti.static(range(1, d)):
+            for p in ti.static(range(1, d)):
+                k = ti.static(self.order[p])
                 span = hi[k] - lo[k] + 1
                 ck = lo[k] + rest
-                if ti.static(k < d - 1):
+                if ti.static(p < d - 1):
                     ck = lo[k] + rest % span
                     rest = rest // span
                 cj, shift, gap = self._row_cell(k, ck, xi[k], full[k])
@@ -438,17 +459,17 @@ class Grid(Box):
                 base += cj * stride
                 stride *= self.ncell[None][k]
             if g2 < rmax2:
-                lo0, hi0, full0 = self._range(0, xi[0], ti.sqrt(rmax2 - g2))
-                full[0] = full0
+                lo0, hi0, full0 = self._range(a0, xi[a0], ti.sqrt(rmax2 - g2))
+                full[a0] = full0
                 for part in range(3):
                     a = 0
                     b = -1
-                    x0 = xi[0]
+                    x0 = xi[a0]
                     if part == 0:
                         if lo0 < 0:
                             a = lo0 + nx
                             b = nx - 1
-                            x0 += self.box[None][0]
+                            x0 += self.box[None][a0]
                     elif part == 1:
                         a = ti.max(lo0, 0)
                         b = ti.min(hi0, nx - 1)
@@ -456,9 +477,9 @@ class Grid(Box):
                         if hi0 >= nx:
                             a = 0
                             b = hi0 - nx
-                            x0 -= self.box[None][0]
+                            x0 -= self.box[None][a0]
                     if a <= b:
-                        xs[0] = x0
+                        xs[a0] = x0
                         for slot in range(ti.max(first, self.start[base + a]),
                                           self.start[base + b + 1]):
                             j = self.perm[slot]

@@ -4,9 +4,11 @@ launch per phase (`Simulation.phases`), or many steps in one launch
 Every sum of a pass runs over one particle's neighbours in a fixed order, and the
 reductions across particles are order-free (max, min, integer counts), so none of
 these choices may change a result.  Serial and parallel particle loops
-(`Simulation(serial=...)`) agree to round-off: serial loops evaluate each force pair
-once and add it to both particles (`forces.py`), parallel ones gather, so the terms of
-a particle's sums come in another order."""
+(`Simulation(serial=...)`) give the same bits on the CPU too: both take each force
+pair once and add it to both particles, the parallel loops slab by slab in the serial
+order (`forces.py`).  Gathering each particle's pairs (the GPUs' force pass;
+`forces.SLABS` off on the CPU) agrees with them to round-off: the terms of a
+particle's sums come in another order."""
 import numpy as np
 import pytest
 
@@ -15,47 +17,77 @@ from taichi_sph.engine import Simulation
 from taichi_sph.startup import prepare_run
 
 
-def _run(scene_args, *, phases, serial, steps=25):
+def _run(scene_args, *, phases, serial, steps=25, scene="sod", slabs=True, check=None):
     fresh_runtime()
-    sc = prepare_run("sod", scene_args, init=False).scene
-    sim = Simulation(sc.physics, sc.particles, sc.box, serial=serial)
+    sc = prepare_run(scene, scene_args, init=False).scene
+    from taichi_sph import forces
+    keep = forces.SLABS
+    forces.SLABS = slabs
+    try:
+        sim = Simulation(sc.physics, sc.particles, sc.box, serial=serial)
+    finally:
+        forces.SLABS = keep
     sim.phases = phases
     sim.start()
     for _ in range(steps):
         sim.step()
     out = sim.arrays()
     out["t"] = np.array(sim.t)
+    if check is not None:
+        check(sim)
     sim.close()
     return out
 
 
-@pytest.mark.parametrize("scene_args", [
-    {"dim": 1, "n": 160, "viscosity": "mg83"},
-    {"dim": 2, "n": 48, "rows": 20, "viscosity": "cd10", "conductivity": "price08"},
-    {"dim": 2, "n": 48, "rows": 20, "viscosity": "recon_ws"},
-], ids=["1d-mg83", "2d-cd10-price08", "2d-recon_ws"])
-def test_fused_and_split_steps_agree_bit_for_bit_serial_and_parallel_to_round_off(
-        ti_cpu, scene_args):
-    ref = _run(scene_args, phases=False, serial=True)
-    split = _run(scene_args, phases=True, serial=True)
+def _slabs_in_use(least):
+    def check(sim):
+        assert sim.forces.slabs
+        assert sim.forces.slab.to_numpy()[1] >= least      # slabs of the last step
+    return check
+
+
+@pytest.mark.parametrize("scene,scene_args,least", [
+    ("sod", {"dim": 1, "n": 160, "viscosity": "mg83"}, 8),
+    ("sod", {"dim": 2, "n": 48, "rows": 20, "viscosity": "cd10", "conductivity": "price08"},
+     8),
+    ("sod", {"dim": 2, "n": 48, "rows": 20, "viscosity": "recon_ws"}, 8),
+    # periodic on both axes: the slabs across y wrap, slab 0 pairs with the last
+    ("gresho", {"n": 24, "viscosity": "cd10"}, 3),
+], ids=["1d-mg83", "2d-cd10-price08", "2d-recon_ws", "gresho-periodic-cd10"])
+def test_fused_split_serial_and_parallel_steps_agree_bit_for_bit(ti_cpu, scene, scene_args,
+                                                                 least):
+    ref = _run(scene_args, scene=scene, phases=False, serial=True)
+    split = _run(scene_args, scene=scene, phases=True, serial=True)
     assert set(split) == set(ref)
     for name in ref:
         assert np.array_equal(ref[name], split[name]), name
-    par = {phases: _run(scene_args, phases=phases, serial=False) for phases in (False, True)}
-    for name in ref:                 # the parallel launch modes among themselves: bit for bit
-        assert np.array_equal(par[False][name], par[True][name]), name
+    par = {phases: _run(scene_args, scene=scene, phases=phases, serial=False,
+                        check=_slabs_in_use(least)) for phases in (False, True)}
     for phases, other in par.items():
         assert set(other) == set(ref)
         for name in ref:
-            a, b = ref[name], other[name]
-            if a.dtype.kind != "f":
-                assert np.array_equal(a, b), (phases, name)
-                continue
-            # 25 steps of a shock tube, f64: far below any physical difference (a force
-            # pair missed or counted twice moves these by 1e-3 and more)
-            scale = max(float(np.max(np.abs(b))), 1e-300)
-            assert np.max(np.abs(a - b)) <= 1e-9 * scale, (phases, name)
+            assert np.array_equal(ref[name], other[name]), (phases, name)
     assert float(ref["t"]) > 0.0
+
+
+@pytest.mark.parametrize("scene,scene_args", [
+    ("sod", {"dim": 2, "n": 48, "rows": 20, "viscosity": "cd10", "conductivity": "price08"}),
+    ("gresho", {"n": 24, "viscosity": "cd10"}),
+], ids=["2d-cd10-price08", "gresho-periodic-cd10"])
+def test_gathered_force_pairs_agree_with_pairs_taken_once_to_round_off(ti_cpu, scene,
+                                                                        scene_args):
+    ref = _run(scene_args, scene=scene, phases=False, serial=True)
+    other = _run(scene_args, scene=scene, phases=False, serial=False, slabs=False)
+    assert set(other) == set(ref)
+    for name in ref:
+        a, b = ref[name], other[name]
+        if a.dtype.kind != "f":
+            assert np.array_equal(a, b), name
+            continue
+        # 25 steps, f64: far below any physical difference (a force pair missed or
+        # counted twice moves these by 1e-3 and more)
+        scale = max(float(np.max(np.abs(b))), 1e-300)
+        assert np.max(np.abs(a - b)) <= 1e-9 * scale, name
 
 
 def test_small_cpu_runs_choose_serial_loops_and_large_ones_parallel(ti_cpu):
