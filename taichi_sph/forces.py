@@ -27,8 +27,11 @@ from .kernels import ipow
 # parallel CPU runs take each pair once, slab by slab (`ForcePass.slabs`); 0 in the
 # environment makes them gather instead (each pair evaluated twice), for comparisons
 SLABS = os.environ.get("TAICHI_SPH_FORCE_SLABS", "1") != "0"
-# loop iterations per slab in the slab loops (`_slab_pairs`)
-SPREAD = 1024
+# the slab loops run over about this many iterations, the first of each slab's doing
+# its work (`_slab_pairs`)
+SPREAD_ITEMS = 32768
+# the most slabs: more (thinner) slabs have more pairs across them, each evaluated twice
+SLABS_MAX = int(os.environ.get("TAICHI_SPH_SLABS_MAX", "64"))
 # how `_pair_body` treats the other particle j of a pair
 GATHER, HALF, HALF_IN_SLAB = 0, 1, 2
 
@@ -63,9 +66,9 @@ class ForcePass:
         self.half = state.serial
         self.slabs = bool(slabs) and not self.half
         if self.slabs:
-            # layers per slab, slabs, the task stride of the slab loops
-            # (`_slab_layout`)
-            self.slab = state.scalar(ti.i32, shape=(3,))
+            # layers per slab, slabs, the task stride of the slab loops and their
+            # iterations per slab (`_slab_layout`)
+            self.slab = state.scalar(ti.i32, shape=(4,))
 
     @ti.func
     def _pair_body(self, i, j, dx, r2, acc: ti.template(), mode: ti.template()):
@@ -242,10 +245,14 @@ class ForcePass:
         t = nz
         if reach < nz * cs:                     # false for NaN too
             t = ti.max(1, ti.cast(ti.ceil(reach / cs), ti.i32))
+        # no more than SLABS_MAX slabs: thicker ones have fewer pairs across them
+        t = ti.max(t, (nz + SLABS_MAX - 1) // SLABS_MAX)
         ns = ti.max(1, nz // t)                 # the last slab takes the extra layers
         self.slab[None][0] = t
         self.slab[None][1] = ns
         self.slab[None][2] = self._stride(ns)
+        # loop iterations per slab: enough for Taichi to split the loop among threads
+        self.slab[None][3] = ti.max(1, (SPREAD_ITEMS + ns - 1) // ns)
 
     @ti.func
     def _slack(self, nz):
@@ -332,17 +339,18 @@ class ForcePass:
         for i in range(self.s.n):
             self._clear(i)
         # a loop over a few dozen slabs would run as one task on Taichi's CPU backend
-        # (a short range is not split among threads): each slab gets SPREAD iterations,
-        # the first of which does its work
+        # (a short range is not split among threads): each slab gets `sp` iterations
+        # (SPREAD_ITEMS in all), the first of which does its work
         ns = self.slab[None][1]
-        for q in range(ns * SPREAD):
-            if q % SPREAD == 0:
-                k = (q // SPREAD) * self.slab[None][2] % ns
+        sp = self.slab[None][3]
+        for q in range(ns * sp):
+            if q % sp == 0:
+                k = (q // sp) * self.slab[None][2] % ns
                 if k < ns - 1:                  # the last slab has no next one
                     self._cross_pairs(k)
-        for q in range(ns * SPREAD):
-            if q % SPREAD == 0:
-                c_lo, c_hi = self._slab_cells((q // SPREAD) * self.slab[None][2] % ns)
+        for q in range(ns * sp):
+            if q % sp == 0:
+                c_lo, c_hi = self._slab_cells((q // sp) * self.slab[None][2] % ns)
                 for slot in range(self.search.start[c_lo], self.search.start[c_hi]):
                     self._later_pairs(slot, c_hi, HALF_IN_SLAB)
 
