@@ -177,16 +177,16 @@ class ForcePass:
                 self._clear(i)
             ti.loop_config(serialize=True)
             for slot in range(self.s.count()):
-                self._later_pairs(slot, self.s.n, HALF)
+                self._later_pairs(slot, 0, HALF)           # (HALF reads no cend)
         elif ti.static(self.slabs):
             self._slab_pairs()
         else:
-            self._gather(self.s.count())
+            self._gather()
 
     @ti.func
-    def _gather(self, n):
+    def _gather(self):
         ti.loop_config(serialize=self.s.serial)
-        for i in range(n):
+        for i in range(self.s.count()):
             if self.s.is_active(i):
                 acc = self._acc(i)
                 self.search.for_each_pair_neighbour(i, self.kernel.zeta, self._pair, acc)
@@ -250,7 +250,7 @@ class ForcePass:
         ns = ti.max(1, nz // t)                 # the last slab takes the extra layers
         self.slab[None][0] = t
         self.slab[None][1] = ns
-        self.slab[None][2] = self._stride(ns)
+        self.slab[None][2] = self._coprime_step(ns)
         # loop iterations per slab: enough for Taichi to split the loop among threads
         self.slab[None][3] = ti.max(1, (SPREAD_ITEMS + ns - 1) // ns)
 
@@ -261,7 +261,7 @@ class ForcePass:
         return 1e-4 + 8.0 * eps * nz
 
     @ti.func
-    def _stride(self, n):
+    def _coprime_step(self, n):
         """A step coprime with n near 0.618 n: task q takes slab (q step) mod n, so that
         the contiguous blocks of tasks that Taichi's CPU threads take each spread over
         the whole box (slabs can hold very different numbers of particles)."""
@@ -336,7 +336,7 @@ class ForcePass:
     @ti.func
     def _slab_pairs(self):
         self._slab_layout()
-        for i in range(self.s.n):
+        for i in range(self.s.count()):
             self._clear(i)
         # a loop over a few dozen slabs would run as one task on Taichi's CPU backend
         # (a short range is not split among threads): each slab gets `sp` iterations

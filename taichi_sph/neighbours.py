@@ -154,13 +154,19 @@ class Grid(Box):
         return idx
 
     @ti.func
+    def _stride(self, pos: ti.template()):
+        """The step in the cell index between neighbouring cells along the axis at
+        numbering position `pos` (0: fastest)."""
+        stride = 1
+        for p in ti.static(range(pos)):
+            stride *= self.ncell[None][self.order[p]]
+        return stride
+
+    @ti.func
     def layer_stride(self):
         """Cells per layer across the slowest axis of the numbering (`slab_axis`): cell c
         lies in layer c // layer_stride."""
-        stride = 1
-        for p in ti.static(range(self.dim - 1)):
-            stride *= self.ncell[None][self.order[p]]
-        return stride
+        return self._stride(self.dim - 1)
 
     @ti.func
     def _ncells(self):
@@ -317,9 +323,7 @@ class Grid(Box):
         nk = self.ncell[None][axis]
         w = ti.cast(ti.ceil(self.zeta_near[None] * self.h_all[None]
                             / self.cell_size[None][axis]), ti.i32)
-        stride = 1
-        for p in ti.static(range(self.order.index(axis))):
-            stride *= self.ncell[None][self.order[p]]
+        stride = self._stride(ti.static(self.order.index(axis)))
         ti.loop_config(serialize=self.s.serial)
         for c in range(self._ncells()):
             ck = (c // stride) % nk

@@ -21,8 +21,9 @@ def vulkan_available() -> bool:
 OPT_LEVEL = 0
 
 
-def _init(arch, precision):
-    runtime.init(arch, precision, offline_cache=True, opt_level=OPT_LEVEL)
+def init_runtime(arch="cpu", precision="f64", threads=None):
+    """(Re)start the runtime as the tests run it (offline cache on, `OPT_LEVEL`)."""
+    runtime.init(arch, precision, threads=threads, offline_cache=True, opt_level=OPT_LEVEL)
 
 
 def use_runtime(arch="cpu", precision="f64"):
@@ -30,7 +31,7 @@ def use_runtime(arch="cpu", precision="f64"):
     cur = runtime.current()
     if (cur.get("arch") != arch or cur.get("precision") != precision
             or _opt_level() != OPT_LEVEL):
-        _init(arch, precision)
+        init_runtime(arch, precision)
     return runtime.current()
 
 
@@ -45,7 +46,7 @@ def _fresh_runtime_per_module():
     hundred field trees per process) by starting each module on a fresh runtime."""
     cur = runtime.current()
     if cur and _trees() > 50:
-        _init(cur["arch"], cur["precision"])
+        init_runtime(cur["arch"], cur["precision"])
     yield
 
 
@@ -69,7 +70,7 @@ def fresh_runtime():
     last, so that all but the first load their kernels from the cache."""
     cur = runtime.current()
     if cur and (_trees() > 0 or _opt_level() != OPT_LEVEL):
-        _init(cur["arch"], cur["precision"])
+        init_runtime(cur["arch"], cur["precision"])
 
 
 def _trees() -> int:

@@ -182,20 +182,18 @@ def test_parallel_steps_give_the_same_bits_on_any_number_of_threads(ti_cpu):
     """The slabs of the force pass and every other loop's order do not depend on how the
     thread pool splits the work: one thread and three give the same bits."""
     import taichi as ti
-    from conftest import OPT_LEVEL
-    from taichi_sph import runtime
+    from conftest import init_runtime
     args = {"dim": 2, "n": 48, "rows": 20, "viscosity": "cd10", "conductivity": "price08"}
     out = []
     try:
         for threads in (1, 3):
-            runtime.init("cpu", "f64", threads=threads, offline_cache=True,
-                         opt_level=OPT_LEVEL)
+            init_runtime(threads=threads)
 
             def check(sim, threads=threads):
                 _slabs_in_use(8)(sim)
                 assert ti.lang.impl.current_cfg().cpu_max_num_threads == threads
             out.append(_run(args, phases=False, serial=False, check=check))
     finally:
-        runtime.init("cpu", "f64", offline_cache=True, opt_level=OPT_LEVEL)
+        init_runtime()
     for name in out[0]:
         assert np.array_equal(out[0][name], out[1][name]), name
