@@ -167,26 +167,27 @@ class Simulation:
     def _load(self, p: Particles) -> None:
         s = self.state
         n, d = p.n, self.dim
-        s.set("x", np.asarray(p.x, dtype=np.float64).reshape(n, d))
-        s.set("v", np.asarray(p.v, dtype=np.float64).reshape(n, d))
-        s.set("m", p.m)
-        s.set("u", p.u)
-        s.set("h", p.h)
-        s.set("rho", p.rho if p.rho is not None else np.ones(n))
-        s.set("pid", p.ids if p.ids is not None else np.arange(n))
+        vals = {"x": np.asarray(p.x, dtype=np.float64).reshape(n, d),
+                "v": np.asarray(p.v, dtype=np.float64).reshape(n, d),
+                "m": p.m, "u": p.u, "h": p.h,
+                "rho": p.rho if p.rho is not None else np.ones(n),
+                "pid": p.ids if p.ids is not None else np.arange(n)}
         if s.has_frozen:
-            s.set("frozen", np.asarray(p.frozen, dtype=np.int32))
+            vals["frozen"] = np.asarray(p.frozen, dtype=np.int32)
         if s.adaptive_h:
-            s.set("omega", np.ones(n))
+            vals["omega"] = np.ones(n)
             # the h solve's history: a file without it (one written before it was kept)
             # resumes with no extrapolation in its first step
-            s.set("h_prev", p.h)
+            vals["h_prev"] = p.h
+        s.set_many(vals)
         self.viscosity.initialise()
         by_snapshot = {f.snapshot: f.name for f in s.fields.values() if f.snapshot}
+        extra = {}
         for name, values in p.extra.items():
             target = name if s.has(name) else by_snapshot.get(name)
             if target is not None:
-                s.set(target, values)
+                extra[target] = values
+        s.set_many(extra)
         self.density.set_eos_everywhere()
 
     def start(self) -> None:
@@ -381,22 +382,23 @@ class Simulation:
 
     def arrays(self) -> dict[str, np.ndarray]:
         """Every registered particle field, sorted by particle ID."""
-        order = np.argsort(self.state.get("pid"), kind="stable")
-        return {name: self.state.get(name)[order] for name in self.state.fields}
+        out = self.state.get_many(self.state.fields)
+        order = np.argsort(out["pid"], kind="stable")
+        return {name: a[order] for name, a in out.items()}
 
     def totals(self) -> dict[str, float]:
         """Mass, momentum, kinetic / thermal / total energy and the AV heat (float64)."""
         s = self.state
-        m = s.get("m").astype(np.float64)
-        v = s.get("v").astype(np.float64)
-        u = s.get("u").astype(np.float64)
+        names = ["m", "v", "u"] + (["u_av"] if s.has("u_av") else [])
+        got = {k: a.astype(np.float64) for k, a in s.get_many(names).items()}
+        m, v, u = got["m"], got["v"], got["u"]
         out = {"mass": float(m.sum()),
                "momentum": (m[:, None] * v).sum(axis=0).tolist(),
                "kinetic": float(0.5 * (m * (v * v).sum(axis=1)).sum()),
                "thermal": float((m * u).sum())}
         out["energy"] = out["kinetic"] + out["thermal"]
         if s.has("u_av"):
-            out["av_heat"] = float((m * s.get("u_av").astype(np.float64)).sum())
+            out["av_heat"] = float((m * got["u_av"]).sum())
         return out
 
     # ---- run-time tunables (0-d fields: no recompilation) ----

@@ -128,7 +128,7 @@ class State:
         """A 0-d field (a run-time tunable or a reduction result), set to `value` at start."""
         f = self._make(shape, dtype or self.real, None)
         if value is not None:
-            self._inits.append((f, value))
+            self._inits.append((f, value, dtype or self.real, tuple(shape)))
         return f
 
     def array(self, length: int, dtype=None, shape: tuple = (), per_particle: float = 0.0):
@@ -144,9 +144,37 @@ class State:
         if self._tree is None:
             self._tree = self._fb.finalize()
             self.freeze_fields()
-            for f, value in self._inits:
+            self._write_inits()
+
+    def _write_inits(self) -> None:
+        # the 0-d fields' initial values in one launch (a write from the host per field
+        # compiles a kernel per field); matrices, which no run sets at its start, one by one
+        flat, vals = [], []
+        for f, value, dtype, shape in self._inits:
+            if len(shape) > 1:
                 f[None] = value
-            self._inits = []
+                continue
+            v = np.ravel(np.asarray(value, dtype=np.float64))
+            if v.size != (shape[0] if shape else 1):
+                raise ValueError(f"initial value {value!r} does not fit a 0-d field of "
+                                 f"shape {shape}")
+            flat.append((f, dtype, shape[0] if shape else 0, len(vals)))
+            vals.extend(v.tolist())
+        self._init_list = flat
+        if flat:
+            self._set_inits(np.array(vals, dtype=np.float64))
+        self._inits = []
+        self._init_list = []
+
+    @ti.kernel
+    def _set_inits(self, vals: ti.types.ndarray()):
+        for q in ti.static(range(len(self._init_list))):
+            f, dtype, k, o = ti.static(self._init_list[q])
+            if ti.static(k == 0):
+                f[None] = ti.cast(vals[o], dtype)
+            else:
+                for c in ti.static(range(k)):
+                    f[None][c] = ti.cast(vals[o + c], dtype)
 
     def destroy(self) -> None:
         """Free every field of this run."""
@@ -172,21 +200,141 @@ class State:
         return name in self.fields
 
     # ---- host access ----
+    # Every transfer of per-particle fields goes through one pair of kernels per run
+    # (`_transfer`), which move any subset of the registered fields in one launch:
+    # Taichi's own to_numpy / from_numpy compile a kernel per field, which made the
+    # start and the first snapshot of a small run spend seconds compiling copies.
+    TRANSFER_BYTES = 1 << 28         # at most this much host buffer per launch
+
     def get(self, name: str) -> np.ndarray:
-        """Copy field `name` to numpy ([n] or [n, dim])."""
+        """Copy field `name` to numpy ([n], [n, d] or [n, d, d])."""
+        return self.get_many([name])[name]
+
+    def get_many(self, names) -> dict:
+        """Copy the fields `names` to numpy, {name: array}, a launch per buffer's worth."""
         self.finalize()
-        return self.fields[name].field.to_numpy()
+        names = list(dict.fromkeys(names))
+        for name in names:
+            self._info(name)
+        out = {}
+        for chunk in self._chunks(names):
+            real, ints, off = self._buffers(chunk)
+            self._transfer(real, ints, off, True)
+            for name in chunk:
+                info = self.fields[name]
+                o = int(off[self._index[name]])
+                k = int(np.prod(info.shape, dtype=int))
+                src = ints if info.dtype == ti.i32 else real
+                out[name] = np.array(src[:, o:o + k].reshape((self.n,) + info.shape))
+        return out
 
     def set(self, name: str, values) -> None:
+        self.set_many({name: values})
+
+    def set_many(self, values: dict) -> None:
+        """Write {name: array} (each broadcast to its field's [n, ...] shape) in as few
+        launches as the buffer size allows."""
         self.finalize()
-        info = self.fields[name]
-        arr = np.asarray(values)
-        shape = (self.n,) + info.shape
-        if arr.shape != shape:
-            arr = np.broadcast_to(arr, shape)
-        np_dtype = np.int32 if info.dtype == ti.i32 else (
-            np.float32 if info.dtype == ti.f32 else np.float64)
-        info.field.from_numpy(np.ascontiguousarray(arr, dtype=np_dtype))
+        arrays = {}
+        for name, v in values.items():
+            info = self._info(name)
+            shape = (self.n,) + info.shape
+            arr = np.asarray(v)
+            if arr.shape != shape:
+                try:
+                    arr = np.broadcast_to(arr, shape)
+                except ValueError:
+                    raise ValueError(f"field {name!r} takes values of shape {shape}, "
+                                     f"got {np.shape(v)}") from None
+            arrays[name] = arr
+        for chunk in self._chunks(list(arrays)):
+            real, ints, off = self._buffers(chunk)
+            for name in chunk:
+                info = self.fields[name]
+                o = int(off[self._index[name]])
+                k = int(np.prod(info.shape, dtype=int))
+                dst = ints if info.dtype == ti.i32 else real
+                dst[:, o:o + k] = arrays[name].reshape(self.n, k)
+            self._transfer(real, ints, off, False)
+
+    def _info(self, name: str) -> FieldInfo:
+        info = self.fields.get(name)
+        if info is None:
+            raise KeyError(f"no particle field {name!r}; this run has: "
+                           f"{', '.join(sorted(self.fields))}")
+        return info
+
+    def _np_real(self):
+        return np.float32 if self.real == ti.f32 else np.float64
+
+    def _chunks(self, names):
+        """`names` in groups whose host buffers stay under TRANSFER_BYTES (one field at
+        least per group)."""
+        groups, cur, size = [], [], 0
+        for name in names:
+            info = self.fields[name]
+            b = self.n * 4 * int(np.prod(info.shape, dtype=int)) * (
+                2 if info.dtype == ti.f64 else 1)
+            if cur and size + b > self.TRANSFER_BYTES:
+                groups.append(cur)
+                cur, size = [], 0
+            cur.append(name)
+            size += b
+        if cur:
+            groups.append(cur)
+        return groups
+
+    def _buffers(self, names):
+        """Host buffers for one launch of `_transfer`: the real and the int columns of
+        `names` and every field's first column (-1: not moved)."""
+        off = np.full(len(self._xfer), -1, dtype=np.int32)
+        n_real = n_int = 0
+        for name in names:
+            info = self.fields[name]
+            k = int(np.prod(info.shape, dtype=int))
+            if info.dtype == ti.i32:
+                off[self._index[name]] = n_int
+                n_int += k
+            else:
+                off[self._index[name]] = n_real
+                n_real += k
+        # a buffer with no column is never read: one element keeps its type
+        real = np.zeros((self.n if n_real else 1, max(n_real, 1)), dtype=self._np_real())
+        ints = np.zeros((self.n if n_int else 1, max(n_int, 1)), dtype=np.int32)
+        return real, ints, off
+
+    @ti.kernel
+    def _transfer(self, real: ti.types.ndarray(), ints: ti.types.ndarray(),
+                  off: ti.types.ndarray(), to_host: ti.template()):
+        ti.loop_config(serialize=self.serial)
+        for i in range(self.count()):
+            for q in ti.static(range(len(self._xfer))):
+                f, shape, is_int = ti.static(self._xfer[q])
+                o = off[q]
+                if o >= 0:
+                    if ti.static(is_int):
+                        if ti.static(to_host):
+                            ints[i, o] = f[i]
+                        else:
+                            f[i] = ints[i, o]
+                    elif ti.static(len(shape) == 0):
+                        if ti.static(to_host):
+                            real[i, o] = f[i]
+                        else:
+                            f[i] = real[i, o]
+                    elif ti.static(len(shape) == 1):
+                        for c in ti.static(range(shape[0])):
+                            if ti.static(to_host):
+                                real[i, o + c] = f[i][c]
+                            else:
+                                f[i][c] = real[i, o + c]
+                    else:
+                        for a in ti.static(range(shape[0])):
+                            for b in ti.static(range(shape[1])):
+                                if ti.static(to_host):
+                                    real[i, o + a * shape[1] + b] = f[i][a, b]
+                                else:
+                                    f[i][a, b] = real[i, o + a * shape[1] + b]
 
     def nbytes(self) -> int:
         """Bytes of particle fields, scratch buffers and per-particle arrays (grid, guard)."""
@@ -207,6 +355,8 @@ class State:
         """Fix the list of fields that `permute` moves (once every field exists)."""
         if self._pairs is None:
             self._pairs = [(f.field, self._tmp[(f.shape, f.dtype)]) for f in self.fields.values()]
+            self._xfer = [(f.field, f.shape, f.dtype == ti.i32) for f in self.fields.values()]
+            self._index = {name: q for q, name in enumerate(self.fields)}
 
     @ti.kernel
     def _gather_all(self, perm: ti.template()):
