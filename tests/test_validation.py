@@ -61,6 +61,35 @@ def test_bad_run_input_is_a_clear_error(capsys, tmp_path, argv, words):
         assert w in err, (w, err)
 
 
+# the benchmark's options: refused before any worker process starts
+BAD_BENCH = [
+    (["--dims", "4"], ["--dims", "unknown dimension '4'", "1, 2, 3"]),
+    (["--sizes", "1e3,abc"], ["--sizes", "'abc' is not a particle number"]),
+    (["--gpu-sizes", "0"], ["--gpu-sizes", "'0' is not a particle number"]),
+    (["--archs", "cpu,tpu"], ["--archs", "unknown arch 'tpu'", "cuda"]),
+    (["--precisions", "f16"], ["--precisions", "unknown precision 'f16'", "f32, f64"]),
+    (["--steps", "0"], ["--steps", "whole number >= 1"]),
+    (["--repeats", "two"], ["--repeats", "whole number >= 1"]),
+    (["--loops", "threads"], ["--loops", "unknown loop mode", "serial, parallel"]),
+    (["--set", "alpha"], ["--set", "'alpha' is not KEY=VALUE"]),
+    (["--dims", "1", "--viscosity", "bogus"], ["unknown viscosity 'bogus'", "mg83"]),
+    (["--dims", "1", "--set", "foo=1"], ["unknown parameter", "foo", "valid"]),
+]
+
+
+@pytest.mark.parametrize("argv,words", BAD_BENCH, ids=lambda v: " ".join(v) if
+                         isinstance(v, list) and v and v[0].startswith("--") else None)
+def test_bad_bench_options_are_a_clear_error(capsys, argv, words):
+    with pytest.raises(SystemExit) as exit_info:
+        code = cli.main(["bench", *argv])
+        raise SystemExit(code)
+    assert exit_info.value.code == 2
+    err = capsys.readouterr().err
+    assert "Traceback" not in err and "error:" in err, err
+    for w in words:
+        assert w in err, (w, err)
+
+
 def _snapshot_dirs(tmp_path):
     (tmp_path / "missing").mkdir()
     (tmp_path / "garbage").mkdir()
