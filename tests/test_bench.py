@@ -1,6 +1,8 @@
 """The throughput benchmark (taichi_sph.bench) runs, reports every engine phase and
 positive rates; a backend that does not start is listed as skipped.  Speeds are
 not judged here (DESIGN.md: speed is measured in benchmarks, never in tests)."""
+import sys
+
 import pytest
 
 from taichi_sph import bench
@@ -29,13 +31,22 @@ def test_a_tiny_case_reports_every_phase_and_positive_throughput(ti_cpu):
     assert len(cells) == len(header.strip("|").split("|"))
 
 
+@pytest.mark.skipif(sys.platform == "darwin", reason="macOS has the Metal backend")
 def test_a_backend_that_does_not_start_is_listed_as_skipped(tmp_path, capsys):
+    # metal: a backend this code knows, absent on a Linux machine
     out = tmp_path / "bench.md"
-    assert bench.main(["--archs", "nosuch", "--precisions", "f32", "--dims", "1",
+    assert bench.main(["--archs", "metal", "--precisions", "f32", "--dims", "1",
                        "--sizes", "100", "--out", str(out)]) == 0
     text = out.read_text()
-    assert "Skipped nosuch f32" in text
+    assert "Skipped metal f32" in text
     assert "| backend | precision | dim |" in text
+
+
+def test_an_unknown_backend_is_refused_with_the_choices(capsys):
+    with pytest.raises(SystemExit):
+        bench.main(["--archs", "nosuch"])
+    err = capsys.readouterr().err
+    assert "unknown arch 'nosuch'" in err and "cpu, cuda, vulkan" in err
 
 
 def test_an_unknown_loop_mode_is_refused_with_the_choices(capsys):
