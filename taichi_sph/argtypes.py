@@ -70,3 +70,48 @@ def key_value(text: str) -> dict:
         return key_values(text)
     except ConfigError as err:
         _fail(err)
+
+
+def positive_int(text: str) -> int:
+    """A whole number >= 1 (worker, thread, step and repeat counts)."""
+    try:
+        v = int(text)
+    except ValueError:
+        v = 0
+    if v < 1:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number >= 1")
+    return v
+
+
+def particle_number(text: str) -> float:
+    """A particle number, written as a float (1e4) or an integer; at least 1."""
+    try:
+        v = float(text)
+    except ValueError:
+        v = 0.0
+    if not v >= 1.0:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a particle number (>= 1, e.g. 1e4)")
+    return v
+
+
+def one_of(kind: str, valid):
+    """A converter accepting only the words `valid`."""
+    def convert(text: str) -> str:
+        if text not in valid:
+            raise argparse.ArgumentTypeError(f"unknown {kind} {text!r}; choose one of "
+                                             f"{', '.join(valid)}")
+        return text
+    convert.__name__ = kind
+    return convert
+
+
+def comma_text(kind):
+    """`comma_list(kind)` that gives back the checked list as its comma-separated text (for
+    options passed on to worker processes as they are)."""
+    check = comma_list(kind)
+
+    def convert(text: str) -> str:
+        check(text)
+        return ",".join(t.strip() for t in text.split(",") if t.strip())
+    convert.__name__ = f"comma list of {getattr(kind, '__name__', 'values')}"
+    return convert

@@ -33,7 +33,8 @@ import tempfile
 import time
 
 from .atomic import write_atomic
-from .config import ARCHS
+from .argtypes import (arch, comma_text, key_value, one_of, particle_number, positive_int,
+                       precision)
 from .timing import PHASES as PHASE_COLUMNS      # the engine's timing phases, in order
 
 
@@ -154,47 +155,9 @@ def jit_table(rows) -> str:
 LOOPS = {"auto": None, "serial": True, "parallel": False}
 
 
-def _comma_list(kind: str, valid=None, number=False):
-    """An argparse type: a comma list of `valid` words, or of particle numbers >= 1."""
-    def parse(text: str) -> str:
-        words = [w.strip() for w in text.split(",")]
-        for w in words:
-            if number:
-                try:
-                    ok = float(w) >= 1.0
-                except ValueError:
-                    ok = False
-                if not ok:
-                    raise argparse.ArgumentTypeError(
-                        f"{kind} {w!r} is not a particle number (>= 1, e.g. 1e4)")
-            elif w not in valid:
-                raise argparse.ArgumentTypeError(f"unknown {kind} {w!r}; valid: "
-                                                 f"{', '.join(valid)} (comma list)")
-        return ",".join(words)
-    return parse
-
-
-def _at_least_one(text: str) -> int:
-    try:
-        v = int(text)
-    except ValueError:
-        v = 0
-    if v < 1:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number >= 1")
-    return v
-
-
-def _key_value(text: str) -> str:
-    if "=" not in text or not text.split("=", 1)[0]:
-        raise argparse.ArgumentTypeError(f"{text!r} is not KEY=VALUE")
-    return text
-
-
-def _loops(text: str) -> str:
-    bad = [w for w in text.split(",") if w not in LOOPS]
-    if bad:
-        raise argparse.ArgumentTypeError(f"unknown loop mode {bad[0]!r}; valid: "
-                                         f"{', '.join(LOOPS)} (comma list)")
+def _key_value_text(text: str) -> str:
+    """One KEY=VALUE, checked, kept as text (the workers get it as it is)."""
+    key_value(text)
     return text
 
 
@@ -256,25 +219,29 @@ def _spawn(arch, precision, dims, sizes, args, cache_dir, steps=None, repeats=No
 
 def add_arguments(ap: argparse.ArgumentParser) -> None:
     """The benchmark's options, on `ap` (its own parser or the `taichi-sph bench` sub-parser)."""
-    ap.add_argument("--sizes", default="1e4,1e5,1e6", type=_comma_list("size", number=True),
+    ap.add_argument("--sizes", default="1e4,1e5,1e6", type=comma_text(particle_number),
                     help="particle numbers, comma-separated (a tube is sized to each)")
-    ap.add_argument("--dims", default="1,2,3", type=_comma_list("dimension", ("1", "2", "3")),
+    ap.add_argument("--dims", default="1,2,3",
+                    type=comma_text(one_of("dimension", ("1", "2", "3"))),
                     help="dimensions of the Sod tubes")
-    ap.add_argument("--archs", default="cpu,vulkan,cuda", type=_comma_list("arch", ARCHS),
+    ap.add_argument("--archs", default="cpu,vulkan,cuda", type=comma_text(arch),
                     help="backends, each in its own process; absent ones are skipped")
     ap.add_argument("--precisions", default="f32,f64",
-                    type=_comma_list("precision", ("f32", "f64")), help="f32 and/or f64")
-    ap.add_argument("--gpu-sizes", default="1e4,1e5", type=_comma_list("size", number=True),
+                    type=comma_text(precision), help="f32 and/or f64")
+    ap.add_argument("--gpu-sizes", default="1e4,1e5", type=comma_text(particle_number),
                     help="sizes on vulkan/cuda/metal (where Vulkan is Mesa's lavapipe, a "
                          "CPU emulation, 1e6 takes minutes per step)")
-    ap.add_argument("--jit-archs", default="cpu,vulkan", type=_comma_list("arch", ARCHS),
+    ap.add_argument("--jit-archs", default="cpu,vulkan", type=comma_text(arch),
                     help="backends for the --jit table (f32)")
     ap.add_argument("--viscosity", default="mg83", help="viscosity model (taichi-sph viscosities)")
-    ap.add_argument("--steps", type=_at_least_one, default=20, help="timed steps (fewer for large N)")
-    ap.add_argument("--repeats", type=_at_least_one, default=2,
+    ap.add_argument("--steps", type=positive_int, default=20,
+                    help="timed steps (fewer for large N)")
+    ap.add_argument("--repeats", type=positive_int, default=2,
                     help="timed repeats of each case (the median is reported)")
-    ap.add_argument("--set", nargs="*", default=[], type=_key_value, help="extra KEY=VALUE scene keys")
-    ap.add_argument("--loops", default="auto", type=_loops,
+    ap.add_argument("--set", nargs="*", default=[], type=_key_value_text,
+                    help="extra KEY=VALUE scene keys")
+    ap.add_argument("--loops", default="auto",
+                    type=comma_text(one_of("loop mode", tuple(LOOPS))),
                     help="particle loops: auto (serial below engine.SERIAL_PAIRS pair "
                          "interactions on the CPU), serial, parallel, or a comma list "
                          "(each size runs once per entry)")

@@ -67,21 +67,32 @@ BAD_BENCH = [
     (["--sizes", "1e3,abc"], ["--sizes", "'abc' is not a particle number"]),
     (["--gpu-sizes", "0"], ["--gpu-sizes", "'0' is not a particle number"]),
     (["--archs", "cpu,tpu"], ["--archs", "unknown arch 'tpu'", "cuda"]),
-    (["--precisions", "f16"], ["--precisions", "unknown precision 'f16'", "f32, f64"]),
+    (["--precisions", "f16"], ["--precisions", "unknown precision 'f16'", "f32 or f64"]),
     (["--steps", "0"], ["--steps", "whole number >= 1"]),
     (["--repeats", "two"], ["--repeats", "whole number >= 1"]),
     (["--loops", "threads"], ["--loops", "unknown loop mode", "serial, parallel"]),
-    (["--set", "alpha"], ["--set", "'alpha' is not KEY=VALUE"]),
+    (["--set", "alpha"], ["--set", "KEY=VALUE", "'alpha'"]),
     (["--dims", "1", "--viscosity", "bogus"], ["unknown viscosity 'bogus'", "mg83"]),
     (["--dims", "1", "--set", "foo=1"], ["unknown parameter", "foo", "valid"]),
 ]
 
 
-@pytest.mark.parametrize("argv,words", BAD_BENCH, ids=lambda v: " ".join(v) if
-                         isinstance(v, list) and v and v[0].startswith("--") else None)
-def test_bad_bench_options_are_a_clear_error(capsys, argv, words):
+BAD_STUDY = [
+    (["--workers", "0"], ["--workers", "whole number >= 1"]),
+    (["--threads", "-1"], ["--threads", "whole number >= 1"]),
+    (["--cost-metric", "fast"], ["--cost-metric", "steps_time_s", "case_cpu_s"]),
+]
+
+
+@pytest.mark.parametrize("argv,words", [(["bench", *a], w) for a, w in BAD_BENCH]
+                         + [(["study", *a, "--list"], w) for a, w in BAD_STUDY],
+                         ids=lambda v: " ".join(v) if isinstance(v, list) and v
+                         and v[0] in ("bench", "study") else None)
+def test_bad_bench_and_study_options_are_a_clear_error(capsys, tmp_path, argv, words):
+    if argv[0] == "study":
+        argv = argv + ["--out", str(tmp_path / "study")]
     with pytest.raises(SystemExit) as exit_info:
-        code = cli.main(["bench", *argv])
+        code = cli.main(argv)
         raise SystemExit(code)
     assert exit_info.value.code == 2
     err = capsys.readouterr().err

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..argtypes import arch, comma_list, key_value, on_off, precision
+from ..argtypes import arch, comma_list, key_value, on_off, positive_int, precision
 from ..config import ConfigError, parse_sets
 from .declared import case_in_sample, pair_form_of
 from .driver import default_workers, run_study
@@ -20,7 +20,7 @@ from .plan import (
 )
 from .report import write_report
 from .store import read_rows
-from .tables import _finite
+from .tables import COST_LABELS, _finite
 
 
 def sweeps_from_args(args) -> list:
@@ -123,9 +123,9 @@ def add_arguments(ap: argparse.ArgumentParser) -> None:
                          "f32 (hours; docs/study.md)")
     ap.add_argument("--out", default=None,
                     help="output folder (default runs/study, runs/study_PLAN for another plan)")
-    ap.add_argument("--workers", type=int, default=None,
+    ap.add_argument("--workers", type=positive_int, default=None,
                     help=f"local worker processes (default: cores, {default_workers()})")
-    ap.add_argument("--threads", type=int, default=None,
+    ap.add_argument("--threads", type=positive_int, default=None,
                     help="CPU threads per case (default: cores // workers)")
     ap.add_argument("--scheduler", default=None, metavar="ADDRESS",
                     help="run on this dask.distributed scheduler (e.g. tcp://host:8786)")
@@ -151,7 +151,7 @@ def add_arguments(ap: argparse.ArgumentParser) -> None:
                     help="scene keyword or physics tunable for every case (repeatable)")
     ap.add_argument("--error-metric", default="L1_rho",
                     help="the error of the Pareto and convergence plots (default L1_rho)")
-    ap.add_argument("--cost-metric", default="steps_time_s",
+    ap.add_argument("--cost-metric", default="steps_time_s", choices=tuple(COST_LABELS),
                     help="the cost of the Pareto plots and the time-to-error table: "
                          "steps_time_s (default: the steps, JIT left out), wall_time_s (JIT "
                          "included), case_wall_s, case_cpu_s or steps")
