@@ -40,7 +40,11 @@ def init(arch: str = "cpu", precision: str | None = "f64", threads: int | None =
             "gpu": ti.gpu}[arch]
     fp = ti.f64 if precision == "f64" else ti.f32
     opts = dict(arch=want, default_fp=fp, default_ip=ti.i32, debug=debug, fast_math=False,
-                log_level=os.environ.get("TI_LOG_LEVEL", "warn"), **kw)
+                **kw)
+    if "TI_LOG_LEVEL" not in os.environ:
+        # quiet by default; Taichi reads the variable itself where it is set (passing it
+        # as well makes Taichi warn that the argument overrides it)
+        opts.setdefault("log_level", "warn")
     if threads:
         opts["cpu_max_num_threads"] = threads
     mb = min(int(os.environ.get("TAICHI_SPH_CACHE_MB", CACHE_MB)), 2047)  # a C int
