@@ -58,19 +58,29 @@ def test_cpu_and_device_agree_in_f32(ti_gpu):
 
 
 def test_headless_ggui_frame_on_the_device(ti_gpu):
-    from taichi_sph.render import movie
-    if not vulkan_available():
-        pytest.skip("GGUI needs a Vulkan driver")
+    """A frame drawn on the device and read back through a headless GGUI window holds the
+    pixels of the image field itself: where each shape was drawn, row order and colour
+    channels included."""
+    from taichi_sph.render import GGUIUnavailable
+    from taichi_sph.render.device import DeviceFrame
     try:
-        frames = movie._GGUIFrames(64, 48)
-    except movie.GGUIUnavailable as err:
+        shown = DeviceFrame(64, 48, ["viridis"], window=True)
+    except GGUIUnavailable as err:
         pytest.skip(f"no headless GGUI window: {err}")
+    plain = DeviceFrame(64, 48, ["viridis"], window=False)
     try:
-        yy, xx = np.mgrid[0:48, 0:64]
-        frame = np.stack([xx * 4, yy * 5, (xx + yy) * 2], axis=-1).astype(np.uint8)
-        back = frames.draw(frame)
+        for fr in (shown, plain):
+            fr.clear(0.25)
+            fr.rect((8, 4, 20, 10), (1.0, 0.5, 0.0))     # x, y from the top left, w, h
+            fr.bar((30, 30, 30, 12), "viridis")
+        back, field = shown.read(), plain.read()
     finally:
-        frames.close()
-    assert back.shape == frame.shape
-    # the picture comes back as drawn, row order and colour channels included
-    assert np.abs(back.astype(int) - frame.astype(int)).max() <= 1
+        shown.close()
+        plain.close()
+    assert back.shape == field.shape == (48, 64, 3)
+    assert np.abs(back.astype(int) - field.astype(int)).max() <= 1
+    near = lambda px, rgb: np.abs(px.astype(int) - np.array(rgb)).max() <= 1   # noqa: E731
+    assert near(back[9, 18], (255, 128, 0))               # inside the rectangle
+    assert near(back[2, 2], (64, 64, 64)) and near(back[20, 40], (64, 64, 64))
+    # the colour bar runs along its width: its two ends differ
+    assert np.abs(back[36, 30].astype(int) - back[36, 59].astype(int)).max() > 50
