@@ -47,7 +47,7 @@ def _add_run_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--figure", action="store_true", help="write the scene's figure at the end")
     p.add_argument("--resume", default=None, metavar="DIR",
                    help="continue the run in DIR from its newest snapshot")
-    p.add_argument("--threads", type=int, default=None, help="CPU threads")
+    p.add_argument("--threads", type=argtypes.positive_int, default=None, help="CPU threads")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--video", nargs="?", const="", default=None, metavar="FILE",
                    help="write a movie rendered from the live run (default DIR/movie.mp4; "
@@ -198,7 +198,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="cpu | cuda | vulkan | metal | gpu")
     p.add_argument("--precision", default=None, type=argtypes.precision,
                    help="f32 | f64 (default: f64 on cpu, f32 on GPUs)")
-    p.add_argument("--threads", type=int, default=None, help="CPU threads")
+    p.add_argument("--threads", type=argtypes.positive_int, default=None, help="CPU threads")
     p.add_argument("--size", default=None, type=argtypes.size,
                    help="frame WIDTHxHEIGHT (default: the window fits the screen; "
                         "1280x720 assumed when its size is unknown)")

@@ -48,6 +48,8 @@ BAD_RUNS = [
      ["alpha_min", "must not exceed"]),
     (["run", "sod", "--precision", "f16"], ["precision", "f32 or f64"]),
     (["run", "sod", "--arch", "tpu"], ["unknown arch", "cpu", "cuda"]),
+    (["run", "sod", "--threads", "-2"], ["--threads", "whole number >= 1"]),
+    (["run", "sod", "--threads", "0"], ["--threads", "whole number >= 1"]),
 ]
 
 
