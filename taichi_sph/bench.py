@@ -155,6 +155,11 @@ def jit_table(rows) -> str:
 LOOPS = {"auto": None, "serial": True, "parallel": False}
 
 
+def _extra(args) -> dict:
+    """The scene keys of --set, {KEY: VALUE text}."""
+    return dict(kv.split("=", 1) for kv in args.set)
+
+
 def _key_value_text(text: str) -> str:
     """One KEY=VALUE, checked, kept as text (the workers get it as it is)."""
     key_value(text)
@@ -173,7 +178,7 @@ def _worker(args) -> int:
         print("SKIP " + json.dumps({"arch": args.arch, "precision": args.precision,
                                     "why": str(exc).splitlines()[0]}), flush=True)
         return 0
-    extra = dict(kv.split("=", 1) for kv in args.set)
+    extra = _extra(args)
     loops = [LOOPS[w] for w in args.loops.split(",")]
     dims = [int(d) for d in args.dims.split(",")]
     sizes = [float(v) for v in args.sizes.split(",")]
@@ -267,7 +272,7 @@ def run_from_args(args) -> int:
         return _worker(args)
     # the model and the scene keys, checked before any worker starts (a ConfigError
     # names the bad one and the valid choices)
-    extra = dict(kv.split("=", 1) for kv in args.set)
+    extra = _extra(args)
     for dim in sorted({int(d) for d in args.dims.split(",")}):
         _sod_for(dim, 1e3, args.viscosity, extra)
     rows, skipped, jit = [], [], []

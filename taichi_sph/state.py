@@ -221,11 +221,8 @@ class State:
             real, ints, off = self._buffers(chunk)
             self._transfer(real, ints, off, True)
             for name in chunk:
-                info = self.fields[name]
-                o = int(off[self._index[name]])
-                k = int(np.prod(info.shape, dtype=int))
-                src = ints if info.dtype == ti.i32 else real
-                out[name] = np.array(src[:, o:o + k].reshape((self.n,) + info.shape))
+                cols = self._columns(name, real, ints, off)
+                out[name] = np.array(cols.reshape((self.n,) + self.fields[name].shape))
         return out
 
     def set(self, name: str, values) -> None:
@@ -250,11 +247,8 @@ class State:
         for chunk in self._chunks(list(arrays)):
             real, ints, off = self._buffers(chunk)
             for name in chunk:
-                info = self.fields[name]
-                o = int(off[self._index[name]])
-                k = int(np.prod(info.shape, dtype=int))
-                dst = ints if info.dtype == ti.i32 else real
-                dst[:, o:o + k] = arrays[name].reshape(self.n, k)
+                cols = self._columns(name, real, ints, off)
+                cols[...] = arrays[name].reshape(cols.shape)
             self._transfer(real, ints, off, False)
 
     def _info(self, name: str) -> FieldInfo:
@@ -264,6 +258,16 @@ class State:
                            f"{', '.join(sorted(self.fields))}")
         return info
 
+    def _ncols(self, name: str) -> int:
+        """Host buffer columns of field `name` (its elements per particle)."""
+        return int(np.prod(self.fields[name].shape, dtype=int))
+
+    def _columns(self, name: str, real, ints, off):
+        """The [n, columns] view of `_buffers`' real or int buffer that holds `name`."""
+        o = int(off[self._index[name]])
+        buf = ints if self.fields[name].dtype == ti.i32 else real
+        return buf[:, o:o + self._ncols(name)]
+
     def _np_real(self):
         return np.float32 if self.real == ti.f32 else np.float64
 
@@ -272,9 +276,7 @@ class State:
         least per group)."""
         groups, cur, size = [], [], 0
         for name in names:
-            info = self.fields[name]
-            b = self.n * 4 * int(np.prod(info.shape, dtype=int)) * (
-                2 if info.dtype == ti.f64 else 1)
+            b = self.n * self._ncols(name) * (8 if self.fields[name].dtype == ti.f64 else 4)
             if cur and size + b > self.TRANSFER_BYTES:
                 groups.append(cur)
                 cur, size = [], 0
@@ -290,9 +292,8 @@ class State:
         off = np.full(len(self._xfer), -1, dtype=np.int32)
         n_real = n_int = 0
         for name in names:
-            info = self.fields[name]
-            k = int(np.prod(info.shape, dtype=int))
-            if info.dtype == ti.i32:
+            k = self._ncols(name)
+            if self.fields[name].dtype == ti.i32:
                 off[self._index[name]] = n_int
                 n_int += k
             else:
