@@ -135,3 +135,10 @@ def test_version_comes_from_the_package_metadata():
     assert taichi_sph.__version__ == version("taichi_sph")
     r = cli("--version")
     assert r.returncode == 0 and r.stdout.strip() == f"taichi-sph {version('taichi_sph')}"
+
+
+def test_a_source_tree_without_an_install_reads_the_version_of_its_pyproject():
+    # tools/gpu_check.sh runs the tree from PYTHONPATH, where no metadata is installed
+    from importlib.metadata import version
+    from taichi_sph import version as v
+    assert v._from_source_tree() == version("taichi_sph")

@@ -2,26 +2,36 @@
 # GPU check: the `gpu` tests, the 3D benchmark and the render rate on a CUDA machine, in
 # under 9 minutes.
 #
-# For a machine with an NVIDIA GPU, Python 3.12 (with numpy, h5py, pytest and the
-# other dependencies of pyproject.toml installed system-wide), no Taichi and no
-# internet.  Taichi and dill come from wheels placed beside the tree, in ./wheels/
-# (untracked: .gitignore lists it).  Fetch them on a machine with internet, from the
+# For a machine with an NVIDIA GPU, Python 3.12 (with numpy, h5py, pytest, matplotlib,
+# imageio, PyYAML and tqdm installed for that Python), no Taichi and no internet.  Taichi
+# and dill come from wheels placed beside the tree, in ./wheels/ (untracked: .gitignore
+# lists it).  Fetch them on a machine with internet, from the repository root:
+#
+#   pip download taichi==1.7.4 dill --no-deps --only-binary=:all: --python-version 3.12 \
+#       --implementation cp --platform manylinux_2_27_x86_64 -d wheels
+#
+# (56.4 MB together; with the tracked tree, about 66 MB travel, under a 64 MiB limit on
+# what may be copied.)  Taichi's own dependencies (numpy, colorama, rich) must be on the
+# GPU machine already, or be fetched the same way.  Then, on the GPU machine, from the
 # repository root:
-#
-#   pip download taichi==1.7.4 dill --only-binary=:all: --python-version 3.12 \
-#       --platform manylinux_2_27_x86_64 -d wheels
-#
-# pip also fetches taichi's own dependencies (colorama, rich, ...; numpy too).  The
-# taichi wheel is about 56 MB; if the tree must stay under 64 MiB, delete the numpy
-# wheel from wheels/ when the GPU machine has numpy (the venv sees the system's
-# packages).  Then, on the GPU machine, from the repository root:
 #
 #   bash tools/gpu_check.sh            # writes media/benchmark_gpu.md and gpu_check.log
 #
+# Nothing is installed into that Python (GPU_CHECK_PYTHON, default python3) and nothing
+# is built: the wheels are unpacked into a folder of their own, .gpu-site/ (untracked),
+# with pip's --target, and every stage runs that Python with the folder and this tree on
+# PYTHONPATH.  The tree is importable as it is once taichi_sph/scenes points at scenes/
+# (where an install maps it): the script makes that link if it is missing and removes
+# it at the end.  (No venv: where python3 is itself a venv's interpreter, a venv made
+# from it sees the base interpreter's packages, not that venv's; and no build, which
+# would need a recent setuptools there.)  Where the machine has no Vulkan loader (GGUI
+# needs one), GPU_CHECK_DEBS names a folder of .deb packages (libvulkan1 ...) to unpack
+# into / first; see docs/gpu.md.
+#
 # Stages, each time-boxed with `timeout` (seconds: GPU_CHECK_T_SETUP, _T_TESTS,
-# _T_BENCH, _T_RENDER): a venv with --system-site-packages in .gpu-venv/, taichi and dill from
-# wheels/ (--no-index), this package --no-deps; `pytest -m gpu` (Sod 1D/2D/3D accuracy
-# and conservation, cpu vs cuda in f32, a headless GGUI frame); `taichi-sph bench` at
+# _T_BENCH, _T_RENDER): the wheels and an import check of what the package needs;
+# `pytest -m gpu` (Sod 1D/2D/3D accuracy and conservation, cpu vs cuda in f32, a
+# headless GGUI frame); `taichi-sph bench` at
 # 1e5, 1e6 and 1e7 particles in 3D, f32, mg83 then cd10; frames/s of movie frames drawn
 # on the device from the fields of 1e6 particles in 2D (benchmarks/render_cost.py --fps;
 # through GGUI where the machine has a Vulkan driver, else reading the image field; the
@@ -36,9 +46,25 @@ T_TESTS=${GPU_CHECK_T_TESTS:-200}
 T_BENCH=${GPU_CHECK_T_BENCH:-100}
 T_RENDER=${GPU_CHECK_T_RENDER:-60}
 SIZES=${GPU_CHECK_SIZES:-1e5,1e6,1e7}
-VENV=.gpu-venv
+RENDER_N=${GPU_CHECK_RENDER_PARTICLES:-1e6}
+PY=${GPU_CHECK_PYTHON:-python3}
+SITE=$PWD/.gpu-site
+WHEELS=${GPU_CHECK_WHEELS:-wheels}
 LOG=gpu_check.log
-export ARCH SIZES VENV             # the stage functions run in a child bash
+export ARCH SIZES RENDER_N PY SITE WHEELS   # the stage functions run in a child bash
+export PYTHONPATH="$SITE:$PWD${PYTHONPATH:+:$PYTHONPATH}"
+# taichi_sph.scenes is scenes/ (pyproject.toml maps it): a link makes the tree importable
+if [ ! -e taichi_sph/scenes ]; then
+    ln -s ../scenes taichi_sph/scenes && trap 'rm -f taichi_sph/scenes' EXIT
+fi
+# NVIDIA's Vulkan driver where the loader would not find it on its own (a container that
+# mounts the driver under /usr/local/nvidia): GGUI's headless window needs it
+NV_ICD=/usr/local/nvidia/share/vulkan/icd.d/nvidia_icd.json
+if [ -z "${VK_DRIVER_FILES:-}${VK_ICD_FILENAMES:-}" ] && [ -f "$NV_ICD" ] \
+        && ! ls /usr/share/vulkan/icd.d/nvidia_icd*.json /etc/vulkan/icd.d/nvidia_icd*.json \
+        > /dev/null 2>&1; then
+    export VK_DRIVER_FILES=$NV_ICD
+fi
 OUT=media/benchmark_gpu.md
 status=0
 : > "$LOG"
@@ -67,31 +93,44 @@ stage() {          # stage NAME SECONDS COMMAND...: run it time-boxed, log, keep
 }
 
 setup() {
-    if ! ls wheels/taichi-1.7.4-*.whl > /dev/null 2>&1; then
-        echo "no taichi wheel in ./wheels/: see the header of tools/gpu_check.sh"
+    if [ -n "${GPU_CHECK_DEBS:-}" ] && ! ldconfig -p | grep -q libvulkan; then
+        for f in "$GPU_CHECK_DEBS"/*.deb; do dpkg -x "$f" / || return 1; done
+        ldconfig
+    fi
+    if ! ls "$WHEELS"/taichi-1.7.4-*.whl > /dev/null 2>&1; then
+        echo "no taichi wheel in $WHEELS/: see the header of tools/gpu_check.sh"
         return 2
     fi
-    python3 -m venv --system-site-packages "$VENV" || return 1
-    "$VENV/bin/python" -m pip install --no-index --find-links wheels taichi==1.7.4 dill \
-        || return 1
-    "$VENV/bin/python" -m pip install --no-index --no-deps --no-build-isolation -e . \
-        || return 1
-    "$VENV/bin/python" -c "import numpy, h5py, pytest, taichi" || {
-        echo "a dependency is missing from the system Python (numpy, h5py, pytest)"
-        return 1
-    }
+    rm -rf "$SITE"
+    "$PY" -m pip install -q --no-index --no-deps --no-compile --no-cache-dir \
+        --target "$SITE" "$WHEELS"/taichi-1.7.4-*.whl "$WHEELS"/dill-*.whl || return 1
+    "$PY" - <<'PYEOF' || return 1
+import importlib, sys
+missing = []
+for name in ("numpy", "h5py", "pytest", "matplotlib", "imageio", "yaml", "tqdm",
+             "colorama", "rich", "dill", "taichi", "taichi_sph.scenes"):
+    try:
+        importlib.import_module(name)
+    except Exception as e:          # a broken install reads as missing, with its reason
+        missing.append(f"{name} ({e})")
+if missing:
+    sys.exit("missing for " + sys.executable + ": " + ", ".join(missing))
+import numpy, taichi
+print("python", sys.version.split()[0], "numpy", numpy.__version__,
+      "taichi", ".".join(map(str, taichi.__version__)))
+PYEOF
     nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader || true
 }
 
 bench() {          # bench VISCOSITY FILE
-    "$VENV/bin/python" -m taichi_sph bench --archs "$ARCH" --precisions f32 --dims 3 \
+    "$PY" -m taichi_sph bench --archs "$ARCH" --precisions f32 --dims 3 \
         --gpu-sizes "$SIZES" --viscosity "$1" --steps 10 --repeats 1 --out "$2"
 }
 
 stage setup "$T_SETUP" setup || { echo "setup failed: nothing else can run"; exit $status; }
 export TAICHI_SPH_GPU_ARCH=$ARCH
 stage "pytest -m gpu" "$T_TESTS" \
-    "$VENV/bin/python" -m pytest -m gpu -q -p no:cacheprovider tests/test_gpu.py
+    "$PY" -m pytest -m gpu -q -p no:cacheprovider tests/test_gpu.py
 mkdir -p media
 tmp=$(mktemp -d)
 export tmp
@@ -99,7 +138,7 @@ for visc in mg83 cd10; do
     stage "bench $visc" "$T_BENCH" bench "$visc" "$tmp/$visc.md"
 done
 render_fps() {     # render_fps [--no-ggui]
-    "$VENV/bin/python" benchmarks/render_cost.py --fps 30 --particles 1e6 --arch "$ARCH" \
+    "$PY" benchmarks/render_cost.py --fps 30 --particles "$RENDER_N" --arch "$ARCH" \
         --precision f32 --out "$tmp/render.md" "$@"
 }
 # through GGUI first; where a headless GGUI window cannot start, the image field itself
@@ -108,8 +147,8 @@ stage "render frames/s" "$T_RENDER" render_fps \
 {
     echo "# GPU benchmark ($ARCH, 3D Sod tubes, f32)"
     echo
-    echo "Written by tools/gpu_check.sh on $(date -u +%Y-%m-%d) ($(nvidia-smi \
-        --query-gpu=name --format=csv,noheader 2>/dev/null | head -1 || echo "$ARCH"))."
+    gpu=$(nvidia-smi --query-gpu=name --format=csv,noheader 2>/dev/null | head -1)
+    echo "Written by tools/gpu_check.sh on $(date -u +%Y-%m-%d) (${gpu:-$ARCH})."
     for visc in mg83 cd10; do
         echo
         echo "## $visc"
@@ -117,7 +156,7 @@ stage "render frames/s" "$T_RENDER" render_fps \
         cat "$tmp/$visc.md" 2>/dev/null || echo "(no result: see gpu_check.log)"
     done
     echo
-    echo "## Movie frames drawn on the device (2D, 1e6 particles, density + AV heating)"
+    echo "## Movie frames drawn on the device (2D, $RENDER_N particles, density + AV heating)"
     echo
     cat "$tmp/render.md" 2>/dev/null || echo "(no result: see gpu_check.log)"
 } > "$OUT"
