@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # GPU check: the `gpu` tests, the 3D benchmark and the render rate on a CUDA machine, in
-# under 9 minutes.
+# under 8 minutes (GPU_CHECK_T_TOTAL).
 #
 # For a machine with an NVIDIA GPU, Python 3.12 (with numpy, h5py, pytest, matplotlib,
 # imageio, PyYAML and tqdm installed for that Python), no Taichi and no internet.  Taichi
@@ -29,7 +29,8 @@
 # into / first; see docs/gpu.md.
 #
 # Stages, each time-boxed with `timeout` (seconds: GPU_CHECK_T_SETUP, _T_TESTS,
-# _T_BENCH, _T_RENDER): the wheels and an import check of what the package needs;
+# _T_BENCH, _T_RENDER; and all of them together within GPU_CHECK_T_TOTAL, 470 s: a stage
+# gets what is left of that where it is less than its own box): the wheels and an import check of what the package needs;
 # `pytest -m gpu` (Sod 1D/2D/3D accuracy and conservation, cpu vs cuda in f32, a
 # headless GGUI frame); `taichi-sph bench` at
 # 1e5, 1e6 and 1e7 particles in 3D, f32, mg83 then cd10; frames/s of movie frames drawn
@@ -43,8 +44,9 @@ cd "$(dirname "$0")/.."
 ARCH=${GPU_CHECK_ARCH:-cuda}
 T_SETUP=${GPU_CHECK_T_SETUP:-60}
 T_TESTS=${GPU_CHECK_T_TESTS:-200}
-T_BENCH=${GPU_CHECK_T_BENCH:-100}
+T_BENCH=${GPU_CHECK_T_BENCH:-150}
 T_RENDER=${GPU_CHECK_T_RENDER:-60}
+T_TOTAL=${GPU_CHECK_T_TOTAL:-470}
 SIZES=${GPU_CHECK_SIZES:-1e5,1e6,1e7}
 RENDER_N=${GPU_CHECK_RENDER_PARTICLES:-1e6}
 PY=${GPU_CHECK_PYTHON:-python3}
@@ -72,7 +74,13 @@ status=0
 stage() {          # stage NAME SECONDS COMMAND...: run it time-boxed, log, keep going
     local name=$1 secs=$2
     shift 2
-    local t0=$SECONDS rc
+    local t0=$SECONDS rc left=$((T_TOTAL - SECONDS - 15))  # 15 s: the kill and the report
+    [ "$left" -lt "$secs" ] && secs=$left
+    if [ "$secs" -lt 10 ]; then
+        echo "== $name: not run, the ${T_TOTAL}s of the whole check are spent" | tee -a "$LOG"
+        [ $status -eq 0 ] && status=124
+        return 124
+    fi
     echo "== $name (at most ${secs}s)" | tee -a "$LOG"
     if declare -F "$1" > /dev/null; then      # a function of this script: in a child bash
         export -f "$1"
@@ -153,7 +161,14 @@ stage "render frames/s" "$T_RENDER" render_fps \
         echo
         echo "## $visc"
         echo
-        cat "$tmp/$visc.md" 2>/dev/null || echo "(no result: see gpu_check.log)"
+        if [ -s "$tmp/$visc.md" ]; then
+            cat "$tmp/$visc.md"
+        else       # the sizes that finished before the stage stopped, from its log
+            echo "(the stage did not finish: the sizes it measured, from gpu_check.log)"
+            echo
+            awk -v s="== bench $visc " 'index($0, s) == 1 {on = 1; next}
+                on && /^== / {on = 0} on && /particle-steps\/s$/ {print "    " $0}' "$LOG"
+        fi
     done
     echo
     echo "## Movie frames drawn on the device (2D, $RENDER_N particles, density + AV heating)"
