@@ -33,8 +33,10 @@ Conventions here:
     time-step s.vsig), and the sum of R_a, are gathered in the density pass, one
     neighbour loop for both (as Phantom and SWIFT do): sgn((div v)_b) is the
     neighbour's value of the previous step, since the pass is writing the current
-    one; c_b is current (density.py sets c from u before its neighbour loop), as
-    are a particle's own rho_a, h_a.
+    one, and each particle keeps m_b sgn((div v)_b) beside (div v)_b for it (one
+    read per neighbour; m_b sgn is exact, so the sum has the bits of sgn m_b f);
+    c_b is current (density.py sets c from u before its neighbour loop), as are a
+    particle's own rho_a, h_a.
   * div v and V are the linearly exact gradient of density.py (CD10 app. B).
   * R_a = -1 in uniform compression, +1 in expansion; xi_a = 1 when numerator
     and tr(S S^T) both vanish (no shear, nothing to limit).
@@ -75,14 +77,14 @@ class CullenDehnen2010(ViscosityModel):
     alpha_field = True
 
     needs = frozenset({"grad_v", "div_a"})     # "fd" drops div_a (set per instance)
-    n_state_fields = 2                         # alpha, (div v)^(n-1)
+    n_state_fields = 3                         # alpha, (div v)^(n-1), m sgn((div v)^(n-1))
 
     @classmethod
     def layout(cls, values: dict) -> tuple[frozenset, int]:
-        # alpha, R, v_sig, (div v)^(n-1); "fd" needs no div a
+        # alpha, R, v_sig, (div v)^(n-1), m sgn((div v)^(n-1)); "fd" needs no div a
         if values.get("form") == "fd":
-            return frozenset({"grad_v"}), 4
-        return frozenset(cls.needs), 4
+            return frozenset({"grad_v"}), 5
+        return frozenset(cls.needs), 5
 
     def allocate(self) -> None:
         s = self.s
@@ -95,6 +97,9 @@ class CullenDehnen2010(ViscosityModel):
         # (div v)^(n-1): the "fd" history and the neighbours' sgn(div v) of eq. 17 (a
         # restart field: a resumed run reads it in its first step)
         self.divv_prev = s.add("cd10_divv_prev", restart=True)
+        # m_a sgn((div v)_a^(n-1)), the neighbours' term of eq. 17 (0 while unseeded; a
+        # restart field so that the run guard's last good copy holds it with the other)
+        self.msgn = s.add("cd10_msgn", restart=True)
 
     def initialise(self) -> None:
         self.s.set("alpha", float(self.values[self.opt_initial]))
@@ -108,12 +113,8 @@ class CullenDehnen2010(ViscosityModel):
         # sum of sgn m_b f(q) (the normalisation sigma / h_a^d of W is applied in store);
         # neighbours' div v is that of the previous step: this step's is being written
         # by the same pass
-        # (selects, not branches: the branchy form made this pass about 13 % dearer)
         b = ti.static(self.hook_base)
-        div_j = self.divv_prev[j]
-        sgn = ti.select(div_j > 0.0, 1.0, 0.0) - ti.select(div_j < 0.0, 1.0, 0.0)
-        sgn = ti.select(div_j < 0.5 * _UNSET, sgn, 0.0)        # 0 while unseeded
-        acc.hk[b] += sgn * self.s.m[j] * f
+        acc.hk[b] += self.msgn[j] * f
         # the particle itself (ir = 0) adds c_a / 2, which `density_store`'s max with
         # c_a already covers: no branch
         w = dv.dot(dx) * ir
@@ -176,6 +177,11 @@ class CullenDehnen2010(ViscosityModel):
         next density pass (dt = 0 calls only seed it)."""
         if dt > 0.0 or self.divv_prev[i] > 0.5 * _UNSET:
             self.divv_prev[i] = div
+        # m_a sgn((div v)_a^(n-1)) from the value kept, at every call: a run resumed from a
+        # file without it has it right after the start's first pass, which does not use it
+        prev = self.divv_prev[i]
+        sgn = ti.select(prev > 0.0, 1.0, 0.0) - ti.select(prev < 0.0, 1.0, 0.0)
+        self.msgn[i] = ti.select(prev < 0.5 * _UNSET, sgn, 0.0) * self.s.m[i]
 
     # ---- pair term: Monaghan 1997 signal-velocity form (or the mu form) with alpha_ab ----
     @ti.func
