@@ -162,7 +162,8 @@ def test_full_3d_physics_fits_the_memory_budget():
     most 400 bytes per particle with the guard's last good copy (1e7 particles in 4 GiB);
     a frozen-particle flag adds one int32 (no step writes it: not copied).  The copy holds
     x, v, a (3 x 12 B), u, du/dt, h, the previous step's h, rho, P, the AV heat and its
-    rate, cd10's alpha and (div v)^(n-1) (10 x 4 B) and the guard's int32 flags.  The estimate itself is checked
+    rate, cd10's alpha, (div v)^(n-1) and m sgn((div v)^(n-1)) (11 x 4 B) and the guard's
+    int32 flags.  The estimate itself is checked
     against what a run allocates by test_memory_estimate_matches_what_a_run_allocates."""
     sc = build_scene("sod", dict(n=16, dim=3, rows=2, viscosity="cd10",
                                  conductivity="price08"))
@@ -170,7 +171,7 @@ def test_full_3d_physics_fits_the_memory_budget():
     assert full <= 400
     assert bytes_per_particle(sc.physics, "f32", has_frozen=True, guard=True) == full + 4
     bare = bytes_per_particle(sc.physics, "f32", has_frozen=False, guard=False)
-    assert full - bare == 3 * 12 + 10 * 4 + 4
+    assert full - bare == 3 * 12 + 11 * 4 + 4
     assert bytes_per_particle(sc.physics, "f64", has_frozen=False, guard=True) > full
 
 
