@@ -35,6 +35,11 @@ class FieldInfo:
     restart: bool
 
 
+def _elem_bytes(shape, dtype) -> int:
+    """Bytes per particle of a field of element `shape` and `dtype`."""
+    return (4 if dtype in (ti.f32, ti.i32) else 8) * int(np.prod(shape, dtype=int))
+
+
 @ti.data_oriented
 class State:
     """Per-particle fields for `n` particles in `dim` dimensions.
@@ -276,7 +281,7 @@ class State:
         least per group)."""
         groups, cur, size = [], [], 0
         for name in names:
-            b = self.n * self._ncols(name) * (8 if self.fields[name].dtype == ti.f64 else 4)
+            b = self.n * _elem_bytes(self.fields[name].shape, self.fields[name].dtype)
             if cur and size + b > self.TRANSFER_BYTES:
                 groups.append(cur)
                 cur, size = [], 0
@@ -339,10 +344,8 @@ class State:
 
     def nbytes(self) -> int:
         """Bytes of particle fields, scratch buffers and per-particle arrays (grid, guard)."""
-        def size(shape, dtype):
-            return (4 if dtype in (ti.f32, ti.i32) else 8) * int(np.prod(shape, dtype=int))
-        total = sum(size(f.shape, f.dtype) for f in self.fields.values())
-        total += sum(size(shape, dtype) for shape, dtype in self._tmp)
+        total = sum(_elem_bytes(f.shape, f.dtype) for f in self.fields.values())
+        total += sum(_elem_bytes(shape, dtype) for shape, dtype in self._tmp)
         return int(self.n * (total + self._extra_bytes))
 
     # ---- reordering ----
