@@ -80,14 +80,16 @@ class Wadsley2017(CullenDehnen2010):
                         choices=("pressure", "strain")),
     }
     needs = frozenset({"grad_v"})
-    n_state_fields = 4                 # alpha, (div v)^(n-1), m sgn((div v)^(n-1)), D^(n-1)
+    # CD10's carried values, and D^(n-1)
+    n_state_fields = CullenDehnen2010.n_state_fields + 1
 
     @classmethod
     def layout(cls, values: dict) -> tuple[frozenset, int]:
-        # alpha, R, v_sig, (div v)^(n-1) and m sgn((div v)^(n-1)) (of eq. 17), D^(n-1); + D
-        # of this step with n along grad P (computed in the density pass)
+        # CD10's fields without div a (its "fd" layout), D^(n-1); + D of this step with n
+        # along grad P (computed in the density pass)
+        needs, n = CullenDehnen2010.layout({"form": "fd"})
         extra = int(values.get("normal", cls.params["normal"].default) == "pressure")
-        return frozenset({"grad_v"}), 6 + extra
+        return needs, n + 1 + extra
 
     def allocate(self) -> None:
         CullenDehnen2010.allocate(self)
