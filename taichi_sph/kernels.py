@@ -28,9 +28,14 @@ from .kernel_table import (_E9, ALIASES, KERNELS, HostKernel, KernelSpec,  # noq
 
 @ti.func
 def ipow(x, n: ti.template()):
-    """x**n for a compile-time integer n >= 0, as n - 1 multiplications."""
-    res = x * 0.0 + 1.0
-    for _ in ti.static(range(n)):
+    """x**n for a compile-time integer n >= 0, as n - 1 multiplications.  The product
+    starts at x, not at 1: without fast math the compiler keeps every x * 0.0 + 1.0 and
+    1.0 * x it is given (they differ from 1 and x for non-finite x), two dependent
+    operations per call in the pair loops; for finite x the bits are the same."""
+    res = x
+    if ti.static(n == 0):
+        res = x * 0.0 + 1.0
+    for _ in ti.static(range(n - 1)):
         res *= x
     return res
 
@@ -53,7 +58,10 @@ class Kernel(HostKernel):
             for k in ti.static(range(len(self.spec.terms[self.dim]))):
                 b, c = ti.static(self.spec.terms[self.dim][k])
                 t = ti.max(b - q, 0.0)
-                res += c * ipow(t, self.spec.power)
+                if ti.static(k == 0):                 # no 0.0 + first term (`ipow`)
+                    res = c * ipow(t, self.spec.power)
+                else:
+                    res += c * ipow(t, self.spec.power)
         elif ti.static(self.spec.form == "wendland"):
             p, coef = ti.static(self.spec.terms[self.dim])
             rc = ti.static(coef[::-1])
@@ -74,7 +82,10 @@ class Kernel(HostKernel):
             for k in ti.static(range(len(self.spec.terms[self.dim]))):
                 b, c = ti.static(self.spec.terms[self.dim][k])
                 t = ti.max(b - q, 0.0)
-                res -= self.spec.power * c * ipow(t, self.spec.power - 1)
+                if ti.static(k == 0):                 # 0.0 - (no q * 0.0): same bits
+                    res = 0.0 - self.spec.power * c * ipow(t, self.spec.power - 1)
+                else:
+                    res -= self.spec.power * c * ipow(t, self.spec.power - 1)
         elif ti.static(self.spec.form == "wendland"):
             p, coef = ti.static(self.spec.terms[self.dim])
             rc = ti.static(coef[::-1])

@@ -463,7 +463,12 @@ class Grid(Box):
                 base += cj * stride
                 stride *= self.ncell[None][k]
             if g2 < rmax2:
-                lo0, hi0, full0 = self._range(a0, xi[a0], ti.sqrt(rmax2 - g2))
+                # the chord's half-length: rmax itself in 1D (sqrt(rmax^2) is rmax, bit
+                # for bit, in binary floating point), without the square root
+                chord = rmax
+                if ti.static(d > 1):
+                    chord = ti.sqrt(rmax2 - g2)
+                lo0, hi0, full0 = self._range(a0, xi[a0], chord)
                 full[a0] = full0
                 for part in range(3):
                     a = 0
