@@ -127,7 +127,8 @@ FIELDS = {
     "magma2": {"du_av", "u_av", "alpha", "grad_v", "magma2_s_prev", "magma2_dt_span",
                "magma2_dt_last"},
     "recon_ws": {"du_av", "u_av", "alpha", "grad_v", "cd10_R", "cd10_vsig",
-                 "cd10_divv_prev", "cd10_msgn", "wadsley_D_prev", "recon_ws_q", "recon_ws_balsara"},
+                 "cd10_divv_prev", "cd10_msgn", "wadsley_D_prev", "recon_ws_q",
+                 "recon_ws_balsara"},
     "remix25": {"du_av", "u_av", "grad_v", "remix_balsara"},
 }
 

@@ -81,10 +81,12 @@ class CullenDehnen2010(ViscosityModel):
 
     @classmethod
     def layout(cls, values: dict) -> tuple[frozenset, int]:
-        # alpha, R, v_sig, (div v)^(n-1), m sgn((div v)^(n-1)); "fd" needs no div a
+        # the carried fields (CD10's own count, whatever class asks) and R, v_sig, which
+        # every density pass rebuilds; "fd" needs no div a
+        n = CullenDehnen2010.n_state_fields + 2
         if values.get("form") == "fd":
-            return frozenset({"grad_v"}), 5
-        return frozenset(cls.needs), 5
+            return frozenset({"grad_v"}), n
+        return frozenset(cls.needs), n
 
     def allocate(self) -> None:
         s = self.s
