@@ -28,6 +28,11 @@ cores and run many times slower), and the ratio column is our particle-steps/s o
 faster of the two runs of the PySPH scheme named by `--ratio-to` on the same problem and
 size parameter (default: the first one run; the particle numbers differ a little where the
 set-ups do, e.g. PySPH's Sod tube at n = 3200 has 3,665 particles, ours 3,600).  The machine's load average is printed with the table.
+Paired in time: this machine's speed can drift by a third over minutes, which moves a ratio
+of runs made minutes apart as much as the codes differ.  So each PySPH run has one run of our
+first model (same problem and size) just before it and one just after it, and the
+"beside it" column and the paired table set PySPH's run against the mean wall time of
+those two, seconds away on either side (one run each: no repeats, no choice among them).
 PySPH's `mpm` scheme takes a single step on its Noh example (its adaptive step sees no
 sound speed in the cold gas), so Noh runs `adke` (fixed dt 1e-3, like the example's
 default `crksph`, which is several times slower still: --pysph-schemes noh2d=crksph).
@@ -99,6 +104,23 @@ def run_pysph(python, problem, scheme, size, tmp, threads="openmp"):
             "N": None, "size": size, "failed": reason}
 
 
+def timed_steps(rec):
+    """The steps a record's wall time covers: a Sedov run's fixed count, or a Sod run's
+    steps after the first (which compiles)."""
+    return rec["steps"] if rec["problem"] == "sedov2d" else rec["steps"] - 1
+
+
+def pair_with_ours(pysph_rec, before, after):
+    """Add to a PySPH record the runs of ours just before and after it (`beside`): their
+    wall times, the particle-steps/s of their mean wall time, and its ratio to PySPH's."""
+    wall = 0.5 * (before["wall_s"] + after["wall_s"])
+    rate = before["N"] * timed_steps(before) / wall
+    pysph_rec["beside"] = {"scheme": before["scheme"], "walls_s": [before["wall_s"],
+                                                                   after["wall_s"]],
+                           "wall_s": wall, "particle_steps_per_s": rate,
+                           "ratio": rate / pysph_rec["particle_steps_per_s"]}
+
+
 def run_ours(problem, model, size, repeats=1):
     """`repeats` runs (each a new run of the same set-up, the results the same bits), the
     median wall time kept: this machine's speed drifts between runs by more than the
@@ -108,8 +130,7 @@ def run_ours(problem, model, size, repeats=1):
     rec = dict(recs[0])
     rec["wall_s"] = float(np.median(walls))
     rec["walls_s"] = walls
-    steps = rec["steps"] if problem == "sedov2d" else rec["steps"] - 1
-    rec["particle_steps_per_s"] = rec["N"] * steps / rec["wall_s"]
+    rec["particle_steps_per_s"] = rec["N"] * timed_steps(rec) / rec["wall_s"]
     return rec
 
 
@@ -175,40 +196,68 @@ def table(recs, meta, ratio_to) -> str:
              f"is its example's 1e-4 up to Sod n = 800 and Sedov n = 100, and scaled with "
              f"the spacing above (at 1e-4 the Sod example ends in a segmentation fault at "
              f"n = 3200; the Sedov `mpm` run at n = 200 ends in one with the scaled dt "
-             f"too); ours is adaptive (CFL 0.3).", "",
+             f"too); ours is adaptive (CFL 0.3). Every PySPH run has a run of our first model "
+             f"just before and just after it (\"ours beside it\": the mean of their wall "
+             f"times, one run each).", "",
              "| problem | code | scheme | threads | N | dt | steps | wall (s) | "
-             "particle-steps/s | × PySPH | L1(ρ) | L1(v) | L1(P) | L1(u) |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "particle-steps/s | × PySPH | ours beside it: particle-steps/s (×) | "
+             "L1(ρ) | L1(v) | L1(P) | L1(u) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in recs:
         if r.get("failed"):
             lines.append(f"| {r['problem']} | {r['code']} | {r['scheme']} | {r['threads']} | "
-                         f"(n = {r['size']}) | failed: {r['failed']} ||||||||| ")
+                         f"(n = {r['size']}) | failed: {r['failed']} |||||||||| ")
             continue
         ref = ratio_to.get((r["problem"], r["size"]))
         ratio = r["particle_steps_per_s"] / ref if ref and r["code"] != "PySPH" else None
         f = lambda k: f"{r[k]:.3g}" if k in r else "–"
         dt = f"{r['dt']:.3g}" if r.get("dt") else ("adaptive" if r["code"] != "PySPH"
                                                      else "example's")
+        b = r.get("beside")
+        beside = (f"{b['particle_steps_per_s']:.3g} ({b['ratio']:.1f}×)" if b else "–")
         lines.append(f"| {r['problem']} | {r['code']} | {r['scheme']} | "
                      f"{r.get('threads', 'pool')} | {r['N']:,} | {dt} | "
                      f"{r['steps']} | {r['wall_s']:.2f} | {r['particle_steps_per_s']:.3g} | "
-                     f"{'%.1f' % ratio if ratio else '–'} | {f('L1_rho')} | {f('L1_v')} | "
-                     f"{f('L1_P')} | {f('L1_u')} |")
+                     f"{'%.1f' % ratio if ratio else '–'} | {beside} | {f('L1_rho')} | "
+                     f"{f('L1_v')} | {f('L1_P')} | {f('L1_u')} |")
+    lines += ["", "Paired in time: PySPH's fastest run at each size against the two runs of "
+              "our first model made just before and just after it (one run each), so that "
+              "both sides see the machine in the same state.", "",
+              "| problem | N (PySPH) | PySPH (fastest) | particle-steps/s | ours | wall before, "
+              "after (s) | particle-steps/s | ratio |", "|---|---|---|---|---|---|---|---|"]
+    for (problem, size), rate in ratio_to.items():
+        fast = [r for r in recs if r["code"] == "PySPH" and r["problem"] == problem
+                and r["size"] == size and not r.get("failed")
+                and r["particle_steps_per_s"] == rate and r.get("beside")]
+        if not fast:
+            continue
+        r = fast[0]
+        b = r["beside"]
+        lines.append(f"| {problem} | {r['N']:,} | {r['scheme']} ({r['threads']}) | {rate:.3g} | "
+                     f"{b['scheme']} | {b['walls_s'][0]:.3g}, {b['walls_s'][1]:.3g} | "
+                     f"{b['particle_steps_per_s']:.3g} | {b['ratio']:.1f} |")
     lines += ["", "Sod 1D to t = 0.2 at equal or better accuracy: PySPH's most accurate "
               "run (lowest L1(ρ), at its faster build) against our fastest run with an "
               "L1(ρ) no larger, wall times of the whole run without compilation.", "",
-              "| n | PySPH | L1(ρ) | wall (s) | taichi_sph | L1(ρ) | wall (s) | time ratio |",
-              "|---|---|---|---|---|---|---|---|"]
+              "The paired column sets PySPH's run against the runs of our first model just "
+              "before and after it, where that model is the one compared.", "",
+              "| n | PySPH | L1(ρ) | wall (s) | taichi_sph | L1(ρ) | wall (s) | time ratio | "
+              "paired: wall before, after (s), ratio |",
+              "|---|---|---|---|---|---|---|---|---|"]
     for size, pysph, ours in equal_accuracy(recs):
         if ours is None:
             lines.append(f"| {size} | {pysph['scheme']} ({pysph['threads']}) | "
                          f"{pysph['L1_rho']:.3g} | {pysph['wall_s']:.2f} | none as accurate "
-                         f"| – | – | – |")
+                         f"| – | – | – | – |")
             continue
+        b = pysph.get("beside")
+        paired = (f"{b['walls_s'][0]:.3g}, {b['walls_s'][1]:.3g}, "
+                  f"{pysph['wall_s'] / b['wall_s']:.1f}"
+                  if b and b["scheme"] == ours["scheme"] else "–")
         lines.append(f"| {size} | {pysph['scheme']} ({pysph['threads']}) | "
                      f"{pysph['L1_rho']:.3g} | {pysph['wall_s']:.2f} | {ours['scheme']} | "
                      f"{ours['L1_rho']:.3g} | {ours['wall_s']:.2f} | "
-                     f"{pysph['wall_s'] / ours['wall_s']:.1f} |")
+                     f"{pysph['wall_s'] / ours['wall_s']:.1f} | {paired} |")
     lines += ["", "The same at any resolution: PySPH's most accurate run at each n against "
               "our fastest Sod run at any n (those of the table and the `--match-n` ones) "
               "with an L1(ρ) no larger: the cost of reaching PySPH's error.", "",
@@ -285,10 +334,16 @@ def main(argv=None):
     with tempfile.TemporaryDirectory(prefix="pysph_side_by_side_") as tmp:
         for problem in args.problems.split(","):
             for size in sizes[problem]:
+                # our first model just before every PySPH run and after the last
+                # (`pair_with_ours`)
+                beside = [_run_ours_once(problem, OURS[problem][0], size)]
                 for scheme in schemes[problem]:
                     for mode in threads:
-                        recs.append(run_pysph(args.pysph_python, problem, scheme, size, tmp,
-                                              mode))
+                        rec = run_pysph(args.pysph_python, problem, scheme, size, tmp, mode)
+                        beside.append(_run_ours_once(problem, OURS[problem][0], size))
+                        if not rec.get("failed"):
+                            pair_with_ours(rec, beside[-2], beside[-1])
+                        recs.append(rec)
                         print(json.dumps(recs[-1]), flush=True)
                 for model in OURS[problem]:
                     recs.append(run_ours(problem, model, size, args.repeats))
