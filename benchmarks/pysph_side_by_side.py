@@ -29,10 +29,10 @@ faster of the two runs of the PySPH scheme named by `--ratio-to` on the same pro
 size parameter (default: the first one run; the particle numbers differ a little where the
 set-ups do, e.g. PySPH's Sod tube at n = 3200 has 3,665 particles, ours 3,600).  The machine's load average is printed with the table.
 Paired in time: this machine's speed can drift by a third over minutes, which moves a ratio
-of runs made minutes apart as much as the codes differ.  So each PySPH run has one run of our
-first model (same problem and size) just before it and one just after it, and the
-"beside it" column and the paired table set PySPH's run against the mean wall time of
-those two, seconds away on either side (one run each: no repeats, no choice among them).
+of runs made minutes apart as much as the codes differ.  So each PySPH run has `--beside`
+runs of our first model (same problem and size) just before it and as many just after it,
+and the "beside it" column and the paired table set PySPH's run against the median wall
+time of those, seconds away on either side (every one of them kept, no choice among them).
 PySPH's `mpm` scheme takes a single step on its Noh example (its adaptive step sees no
 sound speed in the cold gas), so Noh runs `adke` (fixed dt 1e-3, like the example's
 default `crksph`, which is several times slower still: --pysph-schemes noh2d=crksph).
@@ -111,12 +111,15 @@ def timed_steps(rec):
 
 
 def pair_with_ours(pysph_rec, before, after):
-    """Add to a PySPH record the runs of ours just before and after it (`beside`): their
-    wall times, the particle-steps/s of their mean wall time, and its ratio to PySPH's."""
-    wall = 0.5 * (before["wall_s"] + after["wall_s"])
-    rate = before["N"] * timed_steps(before) / wall
-    pysph_rec["beside"] = {"scheme": before["scheme"], "walls_s": [before["wall_s"],
-                                                                   after["wall_s"]],
+    """Add to a PySPH record the runs of ours just before and after it (`beside`; lists of
+    records): the median wall time of each side, the particle-steps/s of the median of all
+    of them, and its ratio to PySPH's."""
+    walls = [r["wall_s"] for r in before + after]
+    wall = float(np.median(walls))
+    rate = before[0]["N"] * timed_steps(before[0]) / wall
+    pysph_rec["beside"] = {"scheme": before[0]["scheme"], "runs": len(walls),
+                           "walls_s": [float(np.median([r["wall_s"] for r in before])),
+                                       float(np.median([r["wall_s"] for r in after]))],
                            "wall_s": wall, "particle_steps_per_s": rate,
                            "ratio": rate / pysph_rec["particle_steps_per_s"]}
 
@@ -196,9 +199,9 @@ def table(recs, meta, ratio_to) -> str:
              f"is its example's 1e-4 up to Sod n = 800 and Sedov n = 100, and scaled with "
              f"the spacing above (at 1e-4 the Sod example ends in a segmentation fault at "
              f"n = 3200; the Sedov `mpm` run at n = 200 ends in one with the scaled dt "
-             f"too); ours is adaptive (CFL 0.3). Every PySPH run has a run of our first model "
-             f"just before and just after it (\"ours beside it\": the mean of their wall "
-             f"times, one run each).", "",
+             f"too); ours is adaptive (CFL 0.3). Every PySPH run has {meta['beside']} runs "
+             f"of our first model just before it and {meta['beside']} just after it "
+             f"(\"ours beside it\": the median of their wall times).", "",
              "| problem | code | scheme | threads | N | dt | steps | wall (s) | "
              "particle-steps/s | × PySPH | ours beside it: particle-steps/s (×) | "
              "L1(ρ) | L1(v) | L1(P) | L1(u) |",
@@ -220,9 +223,10 @@ def table(recs, meta, ratio_to) -> str:
                      f"{r['steps']} | {r['wall_s']:.2f} | {r['particle_steps_per_s']:.3g} | "
                      f"{'%.1f' % ratio if ratio else '–'} | {beside} | {f('L1_rho')} | "
                      f"{f('L1_v')} | {f('L1_P')} | {f('L1_u')} |")
-    lines += ["", "Paired in time: PySPH's fastest run at each size against the two runs of "
-              "our first model made just before and just after it (one run each), so that "
-              "both sides see the machine in the same state.", "",
+    lines += ["", "Paired in time: PySPH's fastest run at each size against the runs of our "
+              "first model made just before and just after it (the median wall time of each "
+              "side, and the particle-steps/s of the median of both), so that both codes see "
+              "the machine in the same state.", "",
               "| problem | N (PySPH) | PySPH (fastest) | particle-steps/s | ours | wall before, "
               "after (s) | particle-steps/s | ratio |", "|---|---|---|---|---|---|---|---|"]
     for (problem, size), rate in ratio_to.items():
@@ -304,6 +308,9 @@ def main(argv=None):
     ap.add_argument("--sod-n", default="800,3200", help="left-state particle numbers")
     ap.add_argument("--repeats", type=int, default=3,
                     help="runs of each of ours, the median wall time kept")
+    ap.add_argument("--beside", type=int, default=3,
+                    help="runs of our first model just before every PySPH run and after the "
+                         "last, to pair with it (the median of those on both sides is kept)")
     ap.add_argument("--match-n", default="640,720,2400,2560,2720",
                     help="Sod n at which only taichi_sph runs (its first model), for the "
                          "table at equal accuracy at any resolution ('' for none)")
@@ -336,11 +343,13 @@ def main(argv=None):
             for size in sizes[problem]:
                 # our first model just before every PySPH run and after the last
                 # (`pair_with_ours`)
-                beside = [_run_ours_once(problem, OURS[problem][0], size)]
+                first = OURS[problem][0]
+                beside = [[_run_ours_once(problem, first, size) for _ in range(args.beside)]]
                 for scheme in schemes[problem]:
                     for mode in threads:
                         rec = run_pysph(args.pysph_python, problem, scheme, size, tmp, mode)
-                        beside.append(_run_ours_once(problem, OURS[problem][0], size))
+                        beside.append([_run_ours_once(problem, first, size)
+                                       for _ in range(args.beside)])
                         if not rec.get("failed"):
                             pair_with_ours(rec, beside[-2], beside[-1])
                         recs.append(rec)
@@ -366,6 +375,7 @@ def main(argv=None):
                          capture_output=True, text=True).stdout.strip()
     meta = {"machine": machine(), "precision": args.precision, "pysph": ver,
             "load": f"{load0:.2f}, {load1:.2f}", "repeats": args.repeats,
+            "beside": args.beside,
             "ratio_scheme": args.ratio_to or "every PySPH scheme run"}
     text = table(recs, meta, ratio_to)
     print(text)
