@@ -2,7 +2,7 @@
 
     .venv/bin/python benchmarks/pysph_side_by_side.py [--pysph-python .bench-venv/bin/python]
         [--problems sod1d,sedov2d,noh2d] [--sod-n 800,3200] [--match-n 640,720,2400,2560,2720]
-        [--repeats 3]
+        [--repeats 3] [--beside 3]
         [--sedov-n 100,200] [--noh-nx 50]
         [--precision f64]
         [--pysph-threads serial,openmp] [--out media/pysph_side_by_side.md]
@@ -244,7 +244,7 @@ def table(recs, meta, ratio_to) -> str:
               "run (lowest L1(ρ), at its faster build) against our fastest run with an "
               "L1(ρ) no larger, wall times of the whole run without compilation.", "",
               "The paired column sets PySPH's run against the runs of our first model just "
-              "before and after it, where that model is the one compared.", "",
+              "before and after it, where that model's L1(ρ) is no larger.", "",
               "| n | PySPH | L1(ρ) | wall (s) | taichi_sph | L1(ρ) | wall (s) | time ratio | "
               "paired: wall before, after (s), ratio |",
               "|---|---|---|---|---|---|---|---|---|"]
@@ -255,9 +255,11 @@ def table(recs, meta, ratio_to) -> str:
                          f"| – | – | – | – |")
             continue
         b = pysph.get("beside")
+        first = [r for r in recs if r["code"] != "PySPH" and r["problem"] == "sod1d"
+                 and b and r["scheme"] == b["scheme"] and r["size"] == size
+                 and r.get("L1_rho", float("inf")) <= pysph["L1_rho"]]
         paired = (f"{b['walls_s'][0]:.3g}, {b['walls_s'][1]:.3g}, "
-                  f"{pysph['wall_s'] / b['wall_s']:.1f}"
-                  if b and b["scheme"] == ours["scheme"] else "–")
+                  f"{pysph['wall_s'] / b['wall_s']:.1f}" if first else "–")
         lines.append(f"| {size} | {pysph['scheme']} ({pysph['threads']}) | "
                      f"{pysph['L1_rho']:.3g} | {pysph['wall_s']:.2f} | {ours['scheme']} | "
                      f"{ours['L1_rho']:.3g} | {ours['wall_s']:.2f} | "
@@ -326,6 +328,9 @@ def main(argv=None):
                     help="PySPH scheme the ratio refers to (default: the first one run)")
     ap.add_argument("--out", default=None)
     args = ap.parse_args(argv)
+    if args.beside < 1:
+        ap.error(f"--beside must be at least 1 (runs of ours on each side of a PySPH run), "
+                 f"got {args.beside}")
     schemes = dict(PYSPH_SCHEMES)
     if args.pysph_schemes:
         for item in args.pysph_schemes.split(","):
