@@ -42,7 +42,7 @@ bench: setup
 BENCH_VENV := .bench-venv
 bench-pysph: setup
 	[ -x $(BENCH_VENV)/bin/pysph ] || { $(PYTHON) -m venv $(BENCH_VENV) && $(BENCH_VENV)/bin/pip install -q pysph; }
-	$(PY) benchmarks/pysph_side_by_side.py --pysph-python $(BENCH_VENV)/bin/python --out media/pysph_side_by_side.md
+	$(PY) benchmarks/pysph_side_by_side.py --pysph-python $(BENCH_VENV)/bin/python --repeats 5 --beside 3 --out media/pysph_side_by_side.md
 
 # what the README shows: figures, movies and stills, then the accuracy-vs-cost study
 media: setup
