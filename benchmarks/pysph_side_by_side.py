@@ -164,8 +164,8 @@ def _run_ours_once(problem, model, size):
         wall = time.perf_counter() - t1
         rec = {"code": "taichi_sph", "problem": problem, "scheme": model, "size": size,
                "N": sim.state.n, "t": sim.t, "steps": SEDOV_STEPS, "wall_s": wall,
-               "first_step_s": first, "loops": "serial" if sim.serial else "parallel",
-               "particle_steps_per_s": sim.state.n * SEDOV_STEPS / wall}
+               "first_step_s": first, "loops": "serial" if sim.serial else "parallel"}
+        rec["particle_steps_per_s"] = rec["N"] * timed_steps(rec) / wall
         sim.close()
         return rec
     t0 = time.perf_counter()
@@ -177,13 +177,12 @@ def _run_ours_once(problem, model, size):
     while sc.t_end - sim.t > eps:           # as `taichi_sph.runner.run` steps: 20 at a time
         sim.advance(sc.t_end, 20, eps=eps)
     wall = time.perf_counter() - t1
-    steps = sim.step_count - 1
     m = scene_metrics(sim, sc)
     rec = {"code": "taichi_sph", "problem": problem, "scheme": model, "size": size,
            "N": sim.state.n,
            "t": sim.t, "steps": sim.step_count, "wall_s": wall, "first_step_s": first,
-           "particle_steps_per_s": sim.state.n * steps / wall,
            **{k: m[k] for k in ("L1_rho", "L1_v", "L1_P", "L1_u", "rho_post_mean") if k in m}}
+    rec["particle_steps_per_s"] = rec["N"] * timed_steps(rec) / wall
     sim.close()
     return rec
 
@@ -254,12 +253,14 @@ def table(recs, meta, ratio_to) -> str:
                          f"{pysph['L1_rho']:.3g} | {pysph['wall_s']:.2f} | none as accurate "
                          f"| – | – | – | – |")
             continue
+        # paired where the model beside PySPH's run is itself as accurate at this n
         b = pysph.get("beside")
-        first = [r for r in recs if r["code"] != "PySPH" and r["problem"] == "sod1d"
-                 and b and r["scheme"] == b["scheme"] and r["size"] == size
-                 and r.get("L1_rho", float("inf")) <= pysph["L1_rho"]]
+        as_accurate = b is not None and any(
+            r["code"] != "PySPH" and r["problem"] == "sod1d" and r["scheme"] == b["scheme"]
+            and r["size"] == size and r.get("L1_rho", float("inf")) <= pysph["L1_rho"]
+            for r in recs)
         paired = (f"{b['walls_s'][0]:.3g}, {b['walls_s'][1]:.3g}, "
-                  f"{pysph['wall_s'] / b['wall_s']:.1f}" if first else "–")
+                  f"{pysph['wall_s'] / b['wall_s']:.1f}" if as_accurate else "–")
         lines.append(f"| {size} | {pysph['scheme']} ({pysph['threads']}) | "
                      f"{pysph['L1_rho']:.3g} | {pysph['wall_s']:.2f} | {ours['scheme']} | "
                      f"{ours['L1_rho']:.3g} | {ours['wall_s']:.2f} | "
