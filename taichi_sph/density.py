@@ -85,7 +85,7 @@ class DensityPass:
             m.hook_base = self.n_hk
             self.n_hk += m.density_slots
         self.Acc = ti.types.struct(
-            h=real, ih=real, rho=real, drho=real, nn=real, divv=real, diva=real,
+            h=real, ih=real, rho=real, drho=real, divv=real, diva=real,
             curl=ti.types.vector(3, real), gv=ti.types.matrix(d, d, real),
             gx=ti.types.matrix(d, d, real), hk=ti.types.vector(max(1, self.n_hk), real))
         # capped (this solve), unconverged, max iterations (since the start), iterations
@@ -115,7 +115,6 @@ class DensityPass:
         if ti.static(self.adaptive):
             acc.drho += mj * (self.dim * f + q * df)          # -h^(d+1)/sigma dW/dh
         if r > 0.0:
-            acc.nn += 1.0
             if ti.static(len(self.products) > 0):
                 mgw = (mj * df * ir) * dx                     # m_b h^(d+1)/sigma grad W
                 if ti.static("div_v" in self.products):
@@ -137,7 +136,7 @@ class DensityPass:
 
     @ti.func
     def _zero(self, h):
-        return self.Acc(h=h, ih=1.0 / h, rho=0.0, drho=0.0, nn=0.0, divv=0.0, diva=0.0,
+        return self.Acc(h=h, ih=1.0 / h, rho=0.0, drho=0.0, divv=0.0, diva=0.0,
                         curl=ti.Vector.zero(self.s.real, 3),
                         gv=ti.Matrix.zero(self.s.real, self.dim, self.dim),
                         gx=ti.Matrix.zero(self.s.real, self.dim, self.dim),
