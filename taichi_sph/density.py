@@ -114,8 +114,8 @@ class DensityPass:
             self.hooks[k].density_pair(i, j, dx, r, ir, dv, f, df, acc)
         if ti.static(self.adaptive):
             acc.drho += mj * (self.dim * f + q * df)          # -h^(d+1)/sigma dW/dh
-        if r > 0.0:
-            if ti.static(len(self.products) > 0):
+        if ti.static(len(self.products) > 0):
+            if r > 0.0:
                 mgw = (mj * df * ir) * dx                     # m_b h^(d+1)/sigma grad W
                 if ti.static("div_v" in self.products):
                     acc.divv += dv.dot(mgw)
