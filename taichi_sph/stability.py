@@ -207,8 +207,8 @@ def check_case(name: str, overrides: dict, bounds: Bounds = Bounds(),
 
 
 # The stability matrix: every hard case with every viscosity model meant for shocks.
-# Sizes are what `make stress` affords on a 2-core machine (about half an hour for all
-# 45 runs); (label, scene, overrides).
+# Sizes are what `make stress` affords on a 2-core machine (about 45 minutes for the
+# 121 runs of eleven models); (label, scene, overrides).
 STRESS_CASES = (
     ("Leblanc 1D", "leblanc", dict(n=2000, t_end=1.0)),
     ("Toro 123 1D", "toro123", dict(n=200)),
@@ -218,6 +218,12 @@ STRESS_CASES = (
     ("Sedov 3D", "sedov", dict(dim=3, n=12)),
     ("Colliding flows 2D Mach 10", "colliding_flows", dict(dim=2, n=40, rows=8, mach=10.0)),
     ("Colliding flows 2D Mach 100", "colliding_flows", dict(dim=2, n=40, rows=8, mach=100.0)),
+    # the same collisions with Price (2008) conductivity, as a user adds it against wall
+    # heating: taking the contact's excess heat away lets some models' streams pair
+    ("Colliding flows 2D Mach 10, price08", "colliding_flows",
+     dict(dim=2, n=40, rows=8, mach=10.0, conductivity="price08")),
+    ("Colliding flows 2D Mach 100, price08", "colliding_flows",
+     dict(dim=2, n=40, rows=8, mach=100.0, conductivity="price08")),
     ("Kelvin-Helmholtz 2D", "kelvin_helmholtz", dict(n=24, t_end=1.0)),
 )
 
@@ -241,6 +247,17 @@ KNOWN_FAILURES = {
         "particles pair (min r/h 0.0034), as at Mach 10; passes with initial=alpha_max",
     ("Colliding flows 2D Mach 100", "m97"):
         "particles pair (min r/h 0.038) at Mach 100",
+    ("Colliding flows 2D Mach 10, price08", "cd10"):
+        "particles pair (min r/h 0.0047), as without conductivity; passes with initial=alpha_max",
+    ("Colliding flows 2D Mach 100, price08", "cd10"):
+        "particles pair (min r/h 0.036), as without conductivity; passes with initial=alpha_max",
+    ("Colliding flows 2D Mach 10, price08", "m97"):
+        "particles pair (min r/h 0.0094; 0.068 without conductivity); passes at alpha=1.5",
+    ("Colliding flows 2D Mach 100, price08", "m97"):
+        "particles pair (min r/h 0.012; 0.038 without conductivity); passes at alpha=1.5",
+    ("Colliding flows 2D Mach 10, price08", "recon_ws"):
+        "particles pair (min r/h 0.046, just under the bound; 0.21 without conductivity); "
+        "passes with initial=alpha_max",
 }
 
 
