@@ -252,9 +252,9 @@ KNOWN_FAILURES = {
     ("Colliding flows 2D Mach 100, price08", "cd10"):
         "particles pair (min r/h 0.036), as without conductivity; passes with initial=alpha_max",
     ("Colliding flows 2D Mach 10, price08", "m97"):
-        "particles pair (min r/h 0.0094; 0.068 without conductivity); passes at alpha=1.5",
+        "particles pair (min r/h 0.0094; 0.068 without conductivity); passes at alpha=1.5 or beta=4",
     ("Colliding flows 2D Mach 100, price08", "m97"):
-        "particles pair (min r/h 0.012; 0.038 without conductivity); passes at alpha=1.5",
+        "particles pair (min r/h 0.012; 0.038 without conductivity); passes at alpha=1.5 or beta=4",
     ("Colliding flows 2D Mach 10, price08", "recon_ws"):
         "particles pair (min r/h 0.046, just under the bound; 0.21 without conductivity); "
         "passes with initial=alpha_max",
