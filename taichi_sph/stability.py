@@ -206,8 +206,13 @@ def check_case(name: str, overrides: dict, bounds: Bounds = Bounds(),
     return check(sc, bounds, max_steps=max_steps)
 
 
+_COLLISIONS = (
+    ("Colliding flows 2D Mach 10", "colliding_flows", dict(dim=2, n=40, rows=8, mach=10.0)),
+    ("Colliding flows 2D Mach 100", "colliding_flows", dict(dim=2, n=40, rows=8, mach=100.0)),
+)
+
 # The stability matrix: every hard case with every viscosity model meant for shocks.
-# Sizes are what `make stress` affords on a 2-core machine (about 45 minutes for the
+# Sizes are what `make stress` affords on a 2-core machine (about 35 minutes for the
 # 121 runs of eleven models); (label, scene, overrides).
 STRESS_CASES = (
     ("Leblanc 1D", "leblanc", dict(n=2000, t_end=1.0)),
@@ -216,14 +221,11 @@ STRESS_CASES = (
     ("Noh 2D", "noh", dict(dim=2, n=24)),
     ("Noh 3D", "noh", dict(dim=3, n=10)),
     ("Sedov 3D", "sedov", dict(dim=3, n=12)),
-    ("Colliding flows 2D Mach 10", "colliding_flows", dict(dim=2, n=40, rows=8, mach=10.0)),
-    ("Colliding flows 2D Mach 100", "colliding_flows", dict(dim=2, n=40, rows=8, mach=100.0)),
+    *_COLLISIONS,
     # the same collisions with Price (2008) conductivity, as a user adds it against wall
-    # heating: taking the contact's excess heat away lets some models' streams pair
-    ("Colliding flows 2D Mach 10, price08", "colliding_flows",
-     dict(dim=2, n=40, rows=8, mach=10.0, conductivity="price08")),
-    ("Colliding flows 2D Mach 100, price08", "colliding_flows",
-     dict(dim=2, n=40, rows=8, mach=100.0, conductivity="price08")),
+    # heating: with the contact's excess heat taken away some models' streams pair
+    *((f"{label}, price08", name, {**ov, "conductivity": "price08"})
+      for label, name, ov in _COLLISIONS),
     ("Kelvin-Helmholtz 2D", "kelvin_helmholtz", dict(n=24, t_end=1.0)),
 )
 
