@@ -15,12 +15,16 @@ records, over the whole run,
                 shortened steps that land on output times are not counted)
   inside        every particle inside the box [0, L_k] on every axis, every step
   pair_min      smallest r_ab / h_ab over all pairs (h_ab = (h_a + h_b) / 2,
-                minimum image on periodic axes), at every output time and at the
-                end: a pairing / clumping instability drives it towards 0
+                minimum image on periodic axes) at any step: a pairing /
+                clumping instability drives it towards 0, and so do two particles
+                of colliding streams that pass through each other between two
+                output times
 
 and `passed` applies the stated bounds (`Bounds`).  The pair distance is
-computed exactly by brute force in blocks (O(N^2)), fine for the ~1e4 particles
-of the stability runs.
+computed exactly by brute force in blocks (O(N^2)) at every output time and at
+the end, and at every step for the pairs closer than one h_ab, found through a
+cell list (`close_pair_over_h`); the two together give the exact minimum over
+every step wherever it is below 1.
 """
 from __future__ import annotations
 
@@ -121,6 +125,84 @@ def min_pair_over_h(x: np.ndarray, h: np.ndarray, box, periodic,
     return best
 
 
+def close_pair_over_h(x: np.ndarray, h: np.ndarray, box, periodic,
+                      cutoff: float = 1.0) -> float:
+    """min of r_ab / h_ab over the pairs a != b with r_ab / h_ab < `cutoff`, inf if none.
+
+    Exact for those pairs (the same minimum image as `min_pair_over_h`), in about
+    O(N) work.  Such a pair has r_ab < cutoff * max(h_a, h_b), so the particles are
+    taken in classes of h a factor 2 wide: each class looks for its partners among
+    the particles of no larger h, binned in cells as wide as cutoff times the
+    class's largest h, in its own and the adjacent cells (one grid for all h would
+    hold the dense region's particles by the hundred per cell where h spans
+    orders of magnitude, as in Leblanc's tube).
+    """
+    x = np.asarray(x, dtype=np.float64)
+    h = np.asarray(h, dtype=np.float64)
+    n, dim = x.shape
+    if n < 2:
+        return np.inf
+    box = np.asarray(box, dtype=np.float64)[:dim]
+    per = np.array([bool(p) for p in tuple(periodic)[:dim]])
+    klass = np.floor(np.log2(h / h.min())).astype(np.int64)
+    best = np.inf
+    for k in np.unique(klass):
+        query = np.nonzero(klass == k)[0]
+        pool = np.nonzero(klass <= k)[0]
+        best = min(best, _close_in_cells(x, h, box, per, query, pool,
+                                         cutoff * float(h[query].max())))
+    return best if best < cutoff else np.inf
+
+
+def _close_in_cells(x, h, box, per, query, pool, width) -> float:
+    """min r_ab / h_ab over a in `query`, b in `pool`, b != a, r_ab < width (about)."""
+    dim = x.shape[1]
+    ncell = np.maximum(np.floor(np.minimum(box / width, 1e6)).astype(np.int64), 1)
+    while np.prod(ncell) > 8 * len(pool) + 64:   # wider cells stay exact; keep the table small
+        ncell = np.maximum(ncell // 2, 1)
+    ncell[per & (ncell < 3)] = 1           # too few to tell -1, 0, +1 apart: one cell
+
+    def cells(idx):
+        c = np.floor(x[idx] / (box / ncell)).astype(np.int64)
+        return np.clip(c, 0, ncell - 1)
+
+    stride = np.cumprod(np.concatenate(([1], ncell[:-1])))
+    lin = cells(pool) @ stride
+    order = np.argsort(lin, kind="stable")
+    starts = np.searchsorted(lin[order], np.arange(int(np.prod(ncell)) + 1))
+    sorted_pool = pool[order]
+    cq = cells(query)
+    best = np.inf
+    for off in np.array(np.meshgrid(*([[-1, 0, 1]] * dim), indexing="ij")).reshape(dim, -1).T:
+        if np.any(off[ncell == 1] != 0):
+            continue                        # a single cell along that axis: offset 0 only
+        nb = cq + off
+        ok = np.ones(len(query), dtype=bool)
+        for k in range(dim):
+            if per[k]:
+                nb[:, k] %= ncell[k]
+            else:
+                ok &= (nb[:, k] >= 0) & (nb[:, k] < ncell[k])
+        nl = nb[ok] @ stride
+        first, count = starts[nl], starts[nl + 1] - starts[nl]
+        total = int(count.sum())
+        if total == 0:
+            continue
+        ai = np.repeat(query[ok], count)
+        pos = np.arange(total) - np.repeat(np.cumsum(count) - count, count)
+        bi = sorted_pool[np.repeat(first, count) + pos]
+        keep = ai != bi
+        ai, bi = ai[keep], bi[keep]
+        if len(ai) == 0:
+            continue
+        d = x[ai] - x[bi]
+        if per.any():
+            d[:, per] -= box[per] * np.round(d[:, per] / box[per])
+        q = np.sqrt((d * d).sum(axis=1)) / (0.5 * (h[ai] + h[bi]))
+        best = min(best, float(q.min()))
+    return best
+
+
 class _Probe:
     """The runner's on_step hook: collects the per-step quantities."""
 
@@ -144,6 +226,7 @@ class _Probe:
         r.u_min = min(r.u_min, float(np.min(u)))
         box = self.box[: sim.dim]
         r.inside &= bool(np.all((x >= 0.0) & (x <= box)))
+        r.pair_min = min(r.pair_min, close_pair_over_h(x, h, box, self.periodic))
         if pairs:
             r.pair_min = min(r.pair_min, min_pair_over_h(x, h, box, self.periodic))
 

@@ -13,7 +13,8 @@ import numpy as np
 import pytest
 
 from taichi_sph import stability
-from taichi_sph.stability import Bounds, check, check_case, min_pair_over_h
+from taichi_sph.stability import (Bounds, check, check_case, close_pair_over_h,
+                                  min_pair_over_h)
 
 from test_guard import broken_scene
 
@@ -42,6 +43,33 @@ def test_min_pair_distance_exact_with_periodic_images():
     # h_ab is the pair mean
     h[0], h[1] = 0.02, 0.18
     assert min_pair_over_h(x, h, [1, 1], (True, True)) == pytest.approx(0.01 / 0.1)
+
+
+@pytest.mark.parametrize("dim", [1, 2, 3])
+def test_close_pairs_from_the_cell_list_match_the_brute_force_minimum(dim):
+    rng = np.random.default_rng(dim)
+    for trial in range(40):
+        n = int(rng.integers(2, 300))
+        box = rng.uniform(0.3, 2.0, dim)
+        periodic = tuple(bool(p) for p in rng.integers(0, 2, dim))
+        x = rng.uniform(0.0, 1.0, (n, dim)) * box
+        h = rng.uniform(0.01, 0.2, n)
+        if trial % 2:
+            x[1] = x[0] + 1e-3              # a planted close pair
+        exact = min_pair_over_h(x, h, box, periodic)
+        for cutoff in (0.3, 1.0, 3.0):
+            got = close_pair_over_h(x, h, box, periodic, cutoff=cutoff)
+            if exact < cutoff:
+                assert got == pytest.approx(exact, rel=1e-12)
+            else:
+                assert got == np.inf
+
+
+def test_close_pair_found_through_the_periodic_boundary():
+    x = np.array([[0.004, 0.5], [0.994, 0.5], [0.5, 0.5]])
+    h = np.full(3, 0.12)
+    assert close_pair_over_h(x, h, [1, 1], (True, True)) == pytest.approx(0.01 / 0.12)
+    assert close_pair_over_h(x, h, [1, 1], (False, False)) == np.inf
 
 
 def test_judge_flags_every_bound():
