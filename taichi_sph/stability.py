@@ -295,7 +295,7 @@ _COLLISIONS = (
 )
 
 # The stability matrix: every hard case with every viscosity model meant for shocks.
-# Sizes are what `make stress` affords on a 2-core machine (about 35 minutes for the
+# Sizes are what `make stress` affords on a 2-core machine (about 27 minutes for the
 # 121 runs of eleven models); (label, scene, overrides).
 STRESS_CASES = (
     ("Leblanc 1D", "leblanc", dict(n=2000, t_end=1.0)),
@@ -323,26 +323,43 @@ CONTROL_CASES = (
 
 
 # (case label, model) -> what the matrix found; `make stress` expects these to fail
-# (strict: a fix shows up as an unexpected pass) and the README reports them
+# (strict: a fix shows up as an unexpected pass) and the README reports them.  Every
+# one is a pair closing below the bound at some step between output times; in the
+# colliding flows the streams' first particles pass through each other at first
+# contact.  All three models use the signal pair form, whose pair term does not grow
+# as r_ab -> 0 (docs/viscosity.md); each remedy named was run through the same case.
+_SIGNAL_PAIRS = "particles pair at first contact (min r/h {}); {}"
 KNOWN_FAILURES = {
+    ("Sedov 3D", "cd10"):
+        "a pair closes to min r/h 0.041 between outputs; passes with initial=alpha_max "
+        "or pair_form=mu",
     ("Colliding flows 2D Mach 10", "cd10"):
-        "particles pair (min r/h 0.030): alpha starts at alpha_min = 0 and the switch rises "
-        "only after the streams have met; passes with initial=alpha_max",
+        _SIGNAL_PAIRS.format("3.0e-4", "passes with initial=alpha_max"),
     ("Colliding flows 2D Mach 100", "cd10"):
-        "particles pair (min r/h 0.0034), as at Mach 10; passes with initial=alpha_max",
+        _SIGNAL_PAIRS.format("0.0094", "passes with initial=alpha_max"),
+    ("Colliding flows 2D Mach 10", "m97"):
+        _SIGNAL_PAIRS.format("2.5e-4", "passes at alpha=1.5 or beta=4"),
     ("Colliding flows 2D Mach 100", "m97"):
-        "particles pair (min r/h 0.038) at Mach 100",
+        _SIGNAL_PAIRS.format("0.0018", "passes at alpha=1.5 or beta=4"),
+    ("Colliding flows 2D Mach 10", "recon_ws"):
+        _SIGNAL_PAIRS.format("3.7e-4", "passes with initial=alpha_max or pair_form=mu"),
+    ("Colliding flows 2D Mach 100", "recon_ws"):
+        _SIGNAL_PAIRS.format("0.0047", "passes with initial=alpha_max or pair_form=mu"),
     ("Colliding flows 2D Mach 10, price08", "cd10"):
-        "particles pair (min r/h 0.0047), as without conductivity; passes with initial=alpha_max",
+        _SIGNAL_PAIRS.format("5.3e-5", "passes with initial=alpha_max"),
     ("Colliding flows 2D Mach 100, price08", "cd10"):
-        "particles pair (min r/h 0.036), as without conductivity; passes with initial=alpha_max",
+        _SIGNAL_PAIRS.format("0.018", "passes with initial=alpha_max"),
     ("Colliding flows 2D Mach 10, price08", "m97"):
-        "particles pair (min r/h 0.0094; 0.068 without conductivity); passes at alpha=1.5 or beta=4",
+        _SIGNAL_PAIRS.format("0.0016", "passes at alpha=1.5 or beta=4"),
     ("Colliding flows 2D Mach 100, price08", "m97"):
-        "particles pair (min r/h 0.012; 0.038 without conductivity); passes at alpha=1.5 or beta=4",
+        _SIGNAL_PAIRS.format("0.0017", "passes at alpha=1.5 or beta=4"),
     ("Colliding flows 2D Mach 10, price08", "recon_ws"):
-        "particles pair (min r/h 0.046, just under the bound; 0.21 without conductivity); "
-        "passes with initial=alpha_max",
+        _SIGNAL_PAIRS.format("2.8e-4", "passes with initial=alpha_max or pair_form=mu"),
+    ("Colliding flows 2D Mach 100, price08", "recon_ws"):
+        _SIGNAL_PAIRS.format("0.0013", "passes with initial=alpha_max or pair_form=mu"),
+    ("Kelvin-Helmholtz 2D", "cd10"):
+        "a pair closes to min r/h 0.046 between outputs; passes with initial=alpha_max "
+        "or pair_form=mu",
 }
 
 
@@ -356,7 +373,8 @@ def markdown_table(rows: list[dict], bounds: Bounds = Bounds()) -> str:
     """The stability matrix as Markdown: one row per case and model."""
     lines = [
         f"Bounds: |energy drift| <= {bounds.energy_drift:g}, min dt / first dt >= "
-        f"{bounds.dt_ratio:g}, min pair distance / h >= {bounds.pair_min:g}; every step finite, "
+        f"{bounds.dt_ratio:g}, min pair distance / h >= {bounds.pair_min:g} at every step; "
+        "every step finite, "
         "rho > 0, u >= 0, all particles inside the box. Floor hits: the engine has no density "
         "or energy floors (the run guard stops a run instead), so the column is 0 by "
         "construction. Control rows run without viscosity and must fail.",
