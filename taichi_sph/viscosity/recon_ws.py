@@ -35,7 +35,11 @@ in a smooth curved flow (Noh's converging pre-shock gas: q ~ h/r), and is
     alpha_app,a = alpha_max q_a^2 / (q_a^2 + q_0^2),
     alpha_a    -> max(alpha_a, alpha_app,a)     after the Gasoline2 update.
 So alpha is up in the step in which the streams enter each other's kernels,
-one kernel radius before they would pair.  The pair term, for w^R_ab < 0:
+one kernel radius before they would pair.  Measured, that is not enough in the
+signal form (docs/proposed.md, "The stability matrix checked at every step"):
+at Mach 10 the first particles have alpha = 1.65 from the second step and still
+pass through each other (min r/h 4e-4), since the signal-form pair force falls
+with grad W as r -> 0; `initial=alpha_max` or `pair_form=mu` keep them apart.  The pair term, for w^R_ab < 0:
     v^R_ab   = v_ab - 1/2 Phi_ab [(grad v)_a + (grad v)_b] . x_ab      (MAGMA2 eq. 17)
     alpha_ab = (alpha_a + alpha_b)/2 (B_a + B_b)/2,
     B_a      = |div v|_a / (|div v|_a + |curl v|_a + 1e-4 c_a / h_a)   (Balsara eq. 4.1)
