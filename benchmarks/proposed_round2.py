@@ -81,6 +81,11 @@ TUNE_METRICS = [("sod200", "L1_rho"), ("sod200", "postshock_osc"), ("thesis100",
                 ("thesis100", "postshock_osc"), ("noh20", "core_u_excess"),
                 ("gresho24", "L1_vphi"), ("kh20", "kh_deficit")]
 STAGE1 = [{"l_decay": l, "alpha_min": a, "q0": 1.0} for l in (0.05, 0.2) for a in (0.0, 0.1)]
+# The revision of the form (docs/proposed.md, "Round two, revised"): read at every step,
+# as the stability matrix now reads it, the colliding-flow constraint puts every setting
+# of the grid out, which the protocol answers by revising the form and rerunning the grid
+# on the tuning set; the revision starts every particle at alpha_max.
+REVISION = {"initial": "alpha_max"}
 
 
 # ---- metrics computed from the final state (beside the scenes' own) ----
@@ -118,9 +123,20 @@ def run_one(scene, overrides):
     runtime.init("cpu", "f64")
     t0 = time.perf_counter()
     sc = build_scene(scene, overrides)
-    res = run(sc, None, progress=False)
+    hook, closest = None, [math.inf]
+    if sc.name == "colliding_flows":         # the stability matrix's reading: every step
+        from taichi_sph.stability import close_pair_over_h
+        box = np.asarray(sc.box, dtype=np.float64)[:sc.physics.dim]
+
+        def hook(sim):
+            st = sim.state
+            closest[0] = min(closest[0], close_pair_over_h(st.get("x"), st.get("h"), box,
+                                                           sc.physics.periodic))
+    res = run(sc, None, progress=False, on_step=hook)
     metrics = dict(res.record["metrics"])
     metrics.update(extra_metrics(sc, res.arrays()))
+    if "pair_min" in metrics:
+        metrics["pair_min_steps"] = min(closest[0], metrics["pair_min"])
     if "rho_peak" in metrics:
         metrics["rho_peak_err"] = abs(1.0 - metrics["rho_peak"] / 4.0)
     return {"metrics": metrics, "wall_s": time.perf_counter() - t0, "steps": res.record["steps"],
@@ -143,24 +159,31 @@ def metric(rows, key, name):
 
 
 # ---- tuning ----
+TUNE, TUNE_REVISED = "Tuning (tuning set only)", "Tuning, revised form (tuning set only)"
+REPORT, REPORT_REVISED = "Reporting set", "Reporting set, revised form"
+
+
 def tune_setting_label(g):
     return label(NEW, {**FORM, **g})
 
 
-def tune(path):
+def tune(path, revised=False):
+    extra = dict(REVISION) if revised else {}
+    pair_name = "pair_min_steps" if revised else "pair_min"
+
     def cases_for(settings):
         out = []
         for rid, (scene, ov) in TUNE_RUNS.items():
             out.append((f"{rid}|mg83", scene, {**ov, "viscosity": "mg83", **FORM}))
             for g in settings:
-                out.append((f"{rid}|{tune_setting_label(g)}", scene,
-                            {**ov, "viscosity": NEW, **FORM, **g}))
+                out.append((f"{rid}|{tune_setting_label({**extra, **g})}", scene,
+                            {**ov, "viscosity": NEW, **FORM, **extra, **g}))
         return out
 
     def scores(rows, settings):
         res = []
         for g in settings:
-            lab = tune_setting_label(g)
+            lab = tune_setting_label({**extra, **g})
             ok, total, cells = True, 0.0, []
             for rid, name in TUNE_METRICS:
                 v, base = metric(rows, f"{rid}|{lab}", name), metric(rows, f"{rid}|mg83", name)
@@ -172,7 +195,7 @@ def tune(path):
                 cells.append(f"{v:.3g}")
             pen = metric(rows, f"col30|{lab}", "interpenetration")
             pen0 = metric(rows, "col30|mg83", "interpenetration") or 0.0
-            pair = metric(rows, f"col30|{lab}", "pair_min")
+            pair = metric(rows, f"col30|{lab}", pair_name)
             if pen is None or pen > pen0 + 0.005 or pair is None or pair < 0.05:
                 ok = False
             cells += [f"{pen if pen is not None else float('nan'):.3g}",
@@ -187,18 +210,19 @@ def tune(path):
     rows = run_cases(cases_for(stage2), path)
     s2 = scores(rows, stage2)
     head = ("| setting | " + " | ".join(f"{rid} {name}" for rid, name in TUNE_METRICS)
-            + " | col30 interpenetration | col30 min r/h | tuning score |")
+            + " | col30 interpenetration | col30 min r/h"
+            + (" (every step)" if revised else "") + " | tuning score |")
     lines = [head, "|---" * (len(TUNE_METRICS) + 4) + "|"]
     base_cells = [f"{metric(rows, f'{rid}|mg83', name):.3g}" for rid, name in TUNE_METRICS]
     base_cells += [f"{metric(rows, 'col30|mg83', 'interpenetration'):.3g}",
-                   f"{metric(rows, 'col30|mg83', 'pair_min'):.3g}"]
+                   f"{metric(rows, 'col30|mg83', pair_name):.3g}"]
     lines.append("| mg83 pair_form=signal (normaliser) | " + " | ".join(base_cells)
                  + f" | {len(TUNE_METRICS)} |")
     for total, lab, cells, _g in s1 + s2:
         sc = f"{total:.3f}" if math.isfinite(total) else "out"
         lines.append(f"| {lab} | " + " | ".join(cells) + f" | {sc} |")
     win = min(s1 + s2, key=lambda s: s[0])
-    text = ("## Tuning (tuning set only)\n\n" + "\n".join(lines)
+    text = (f"## {TUNE_REVISED if revised else TUNE}\n\n" + "\n".join(lines)
             + f"\n\nBest: {win[1]} (score {win[0]:.3f}; mg83 scores {len(TUNE_METRICS)}).\n")
     print(text)
     return text
@@ -228,7 +252,9 @@ def _cases(runs, models):
             for m, e in models for _rid, (pre, sc, ov) in runs.items()]
 
 
-def report(path, fallback, models):
+def report(path, fallback, models, revised=False):
+    new_extra = {**FORM, **REVISED} if revised else dict(FORM)
+    models = [(m, new_extra if m == NEW else e) for m, e in models]
     mg = label("mg83", FORM)
     why = "chosen on the command line" if fallback else ""
     if fallback is None:             # the pre-registered rule: mg83's planned set first
@@ -244,7 +270,7 @@ def report(path, fallback, models):
         rows.update({k.replace("@fallback", ""): v for k, v in found.items() if "@fallback" in k})
     runs = {rid: (sc, ov) for rid, (_pre, sc, ov) in runs.items()}
     labels = [label(m, e) for m, e in models]
-    new_lab = label(NEW, FORM)
+    new_lab = label(NEW, new_extra)
     pub_labs = [label(m, FORM) for m in PUBLISHED + LATER]
     n32, n48 = runs["gresho32"][1]["n"], runs["gresho48"][1]["n"]
 
@@ -281,7 +307,7 @@ def report(path, fallback, models):
         lines.append(f"| {sid} ({'higher' if higher else 'lower'}) | " + " | ".join(cells) + " |")
     n_eq = sum(v in "=+" for v in verdicts.values())
     aims = {a: all(verdicts[s] == "+" for s in ids) for a, ids in AIMS.items()}
-    summary = (f"\n`recon_ws`: at least as good as the best published model (within 5 %) on "
+    summary = (f"\n`{new_lab}`: at least as good as the best published model (within 5 %) on "
                f"{n_eq} of {len(verdicts)} scores; worse on "
                f"{', '.join(k for k, v in verdicts.items() if v == '-') or 'none'}. "
                f"Better by >= 10 % on: "
@@ -299,7 +325,7 @@ def report(path, fallback, models):
                           f"{r['energy_rel']:.1e} | {r['wall_s']:.0f} |")
     sizes = "; ".join(f"{rid}: {sc} " + ", ".join(f"{k}={v}" for k, v in ov.items())
                       for rid, (sc, ov) in runs.items())
-    head = (f"## Reporting set\n\nMachine: {platform.machine()}, {os.cpu_count()} cores (shared, "
+    head = (f"## {REPORT_REVISED if revised else REPORT}\n\nMachine: {platform.machine()}, {os.cpu_count()} cores (shared, "
             f"under load: wall times are not benchmarks); cubic spline, f64, CPU, "
             f"pair_form=signal for every model; {'fallback' if fallback else 'planned'} sizes "
             f"({why}): {sizes}. `+`: better than the best published model by >= 10 %, `=`: within 5 % "
@@ -321,6 +347,9 @@ def main(argv=None):
                          "made with them)")
     ap.add_argument("--models", default="", help="subset of the model names, comma-separated")
     ap.add_argument("--cost", action="store_true", help="time per step / mg83 (idle machine)")
+    ap.add_argument("--revised", action="store_true",
+                    help="the revised form (docs/proposed.md, \"Round two, revised\"): with "
+                         "--tune its grid, else its reporting run")
     args = ap.parse_args(argv)
     out = Path(args.out)
     rows = Path(args.rows)
@@ -347,11 +376,13 @@ def main(argv=None):
         for part in text.split("\n## ")[1:]:
             sections[part.split("\n", 1)[0].strip()] = "## " + part.rstrip() + "\n"
     if args.tune:
-        sections["Tuning (tuning set only)"] = tune(rows.with_name("tune.jsonl"))
+        sections[TUNE_REVISED if args.revised else TUNE] = tune(
+            rows.with_name("tune_revised.jsonl" if args.revised else "tune.jsonl"),
+            revised=args.revised)
     else:
-        sections["Reporting set"] = report(rows, False if args.planned else args.fallback,
-                                           models)
-    order = ["Tuning (tuning set only)", "Reporting set"]
+        sections[REPORT_REVISED if args.revised else REPORT] = report(
+            rows, False if args.planned else args.fallback, models, revised=args.revised)
+    order = [TUNE, REPORT, TUNE_REVISED, REPORT_REVISED]
     body = "\n".join(sections[k] for k in order if k in sections)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text("# Proposed viscosity, round two: `recon_ws` against the published models\n\n"
