@@ -86,6 +86,8 @@ STAGE1 = [{"l_decay": l, "alpha_min": a, "q0": 1.0} for l in (0.05, 0.2) for a i
 # of the grid out, which the protocol answers by revising the form and rerunning the grid
 # on the tuning set; the revision starts every particle at alpha_max.
 REVISION = {"initial": "alpha_max"}
+# the revised grid's lowest score (media/proposed_round2.md, "Tuning, revised form")
+REVISED = {**REVISION, "alpha_min": 0.1, "l_decay": 0.05, "q0": 0.5}
 
 
 # ---- metrics computed from the final state (beside the scenes' own) ----
@@ -256,7 +258,7 @@ def report(path, fallback, models, revised=False):
     new_extra = {**FORM, **REVISED} if revised else dict(FORM)
     models = [(m, new_extra if m == NEW else e) for m, e in models]
     mg = label("mg83", FORM)
-    why = "chosen on the command line" if fallback else ""
+    why = "chosen on the command line" if fallback is not None else ""
     if fallback is None:             # the pre-registered rule: mg83's planned set first
         rows = run_cases(_cases(_runs(False), [("mg83", dict(FORM))]), path)
         wall = sum(rows[f"{rid}|{mg}"].get("wall_s", 0.0) for rid in RUNS)

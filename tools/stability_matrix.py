@@ -1,7 +1,8 @@
 """The stability matrix: every hard case with every viscosity model meant for shocks.
 
     python tools/stability_matrix.py [--out media/stability.md] [--from RESULTS.jsonl]
-                                     [--only LABEL] [--threads N]
+                                     [--only LABEL] [--models M,...] [--set KEY=VALUE ...]
+                                     [--threads N]
 
 Runs `taichi_sph.stability.STRESS_CASES` x every registered viscosity model
 (`taichi_sph.stability.VISCOSITIES_FOR_SHOCKS`, from the registry) on the
@@ -9,6 +10,8 @@ CPU in f64 and writes a Markdown table (pass / fail, energy drift, min dt over t
 first dt, floor hits, min pair distance over h).  With --from it only formats the
 results that `make stress`'s slow tests wrote (one JSON object per line), so the
 matrix runs once.  Two control cases without viscosity must fail the checks.
+`--set` gives every model case the same options (a variant of a model, say
+`--models recon_ws --set initial=alpha_max`); the page's head names them.
 Exit code 1 if a case failed or a control passed.
 """
 import argparse
@@ -33,11 +36,15 @@ def main(argv=None) -> int:
                     help="run only these viscosity models (comma-separated)")
     ap.add_argument("--controls", action="store_true",
                     help="run only the control cases (no viscosity; they must fail)")
+    ap.add_argument("--set", action="append", nargs="+", metavar="KEY=VALUE", default=None,
+                    help="options added to every model case (not to the controls)")
     ap.add_argument("--threads", type=int, default=None)
     ap.add_argument("--json", default=None, help="also append each result to this file "
                     "(JSON lines, readable with --from)")
     args = ap.parse_args(argv)
     from taichi_sph import stability
+    from taichi_sph.config import parse_sets
+    extra = parse_sets(args.set)
     t0 = time.time()
     if args.results:
         rows = [json.loads(line) for line in Path(args.results).read_text().splitlines()
@@ -58,6 +65,8 @@ def main(argv=None) -> int:
                 continue
             if args.models and ov.get("viscosity") not in args.models.split(","):
                 continue
+            if not control:
+                ov = {**ov, **extra}
             res = stability.check_case(name, ov)
             row = {**res.row(), "label": label, "overrides": ov, "control": control}
             rows.append(row)
@@ -70,7 +79,8 @@ def main(argv=None) -> int:
                   f"wall={res.wall_s:.0f}s {'; '.join(res.failures)}", flush=True)
     sizes = "; ".join(f"{lab}: " + ", ".join(f"{k}={v}" for k, v in ov.items())
                       for lab, _, ov in stability.STRESS_CASES)
-    head = (f"# Stability matrix\n\nCPU, f64, cubic kernel, model defaults; machine: "
+    opts = (" with " + " ".join(f"{k}={v}" for k, v in extra.items())) if extra else ""
+    head = (f"# Stability matrix\n\nCPU, f64, cubic kernel, model defaults{opts}; machine: "
             f"{platform.machine()}, {os.cpu_count()} cores (shared). "
             f"Sizes: {sizes}.\n\n")
     text = head + stability.markdown_table(rows)
