@@ -107,6 +107,28 @@ def test_hard_case_tiny(ti_cpu, name, overrides):
     assert_stable(check_case(name, overrides))
 
 
+def test_a_crossing_between_output_times_fails_the_check(ti_cpu):
+    # m97 (signal form) at Mach 10: the streams' first particles meet head-on and pass
+    # through each other between two output times, where a reading at outputs sees
+    # nothing near the bound
+    from taichi_sph.runner import run
+    from taichi_sph.scene import build_scene
+    case = dict(dim=2, n=40, rows=8, mach=10.0, viscosity="m97", t_end=0.1)
+    res = check_case("colliding_flows", case)
+    sc = build_scene("colliding_flows", case)
+    at_outputs = []
+
+    def at_output(sim):
+        if any(abs(sim.t - t) <= 1e-12 for t in sc.output_times):
+            st = sim.state
+            at_outputs.append(min_pair_over_h(st.get("x"), st.get("h"), sc.box,
+                                              sc.physics.periodic))
+    run(sc, None, progress=False, on_step=at_output).sim.close()
+    assert len(at_outputs) == len(sc.output_times) - 1        # t = 0 is not a step
+    assert not res.passed and any("pair distance" in f for f in res.failures)
+    assert res.pair_min < 0.2 * min(at_outputs)
+
+
 # ---- the full matrix (make stress) ----
 
 def _matrix_params():
