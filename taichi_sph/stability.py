@@ -324,11 +324,12 @@ CONTROL_CASES = (
 
 # (case label, model) -> what the matrix found; `make stress` expects these to fail
 # (strict: a fix shows up as an unexpected pass) and the README reports them.  Every
-# one is a pair closing below the bound at some step between output times; in the
-# colliding flows the streams' first particles pass through each other at first
-# contact.  All three models use the signal pair form, whose pair term does not grow
-# as r_ab -> 0 (docs/viscosity.md); each remedy named was run through the same case.
-_SIGNAL_PAIRS = "particles pair at first contact (min r/h {}); {}"
+# one is a pair closing below the bound, read at every step (several of them pass a
+# reading at output times only); in the colliding flows recon_ws's first particles
+# cross at first contact, cd10's and m97's pairs close near the contact.  All three
+# models use the signal pair form, whose pair term does not grow as r_ab -> 0
+# (docs/viscosity.md); each remedy named was run through the same case.
+_SIGNAL_PAIRS = "particles pair near the contact (min r/h {}); {}"
 KNOWN_FAILURES = {
     ("Sedov 3D", "cd10"):
         "a pair closes to min r/h 0.041 between outputs; passes with initial=alpha_max "
