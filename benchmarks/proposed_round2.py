@@ -128,11 +128,10 @@ def run_one(scene, overrides):
     hook, closest = None, [math.inf]
     if sc.name == "colliding_flows":         # the stability matrix's reading: every step
         from taichi_sph.stability import close_pair_over_h
-        box = np.asarray(sc.box, dtype=np.float64)[:sc.physics.dim]
 
         def hook(sim):
             st = sim.state
-            closest[0] = min(closest[0], close_pair_over_h(st.get("x"), st.get("h"), box,
+            closest[0] = min(closest[0], close_pair_over_h(st.get("x"), st.get("h"), sc.box,
                                                            sc.physics.periodic))
     res = run(sc, None, progress=False, on_step=hook)
     metrics = dict(res.record["metrics"])

@@ -226,9 +226,10 @@ class _Probe:
         r.u_min = min(r.u_min, float(np.min(u)))
         box = self.box[: sim.dim]
         r.inside &= bool(np.all((x >= 0.0) & (x <= box)))
-        r.pair_min = min(r.pair_min, close_pair_over_h(x, h, box, self.periodic))
-        if pairs:
+        if pairs:                       # the exact minimum over all pairs
             r.pair_min = min(r.pair_min, min_pair_over_h(x, h, box, self.periodic))
+        else:                           # the pairs closer than one h_ab, which it bounds
+            r.pair_min = min(r.pair_min, close_pair_over_h(x, h, box, self.periodic))
 
     def __call__(self, sim) -> None:
         self.sim = sim

@@ -39,7 +39,8 @@ one kernel radius before they would pair.  Measured, that is not enough in the
 signal form (docs/proposed.md, "The stability matrix checked at every step"):
 at Mach 10 the first particles have alpha = 1.65 from the second step and still
 pass through each other (min r/h 4e-4), since the signal-form pair force falls
-with grad W as r -> 0; `initial=alpha_max` or `pair_form=mu` keep them apart.  The pair term, for w^R_ab < 0:
+with grad W as r -> 0; `initial=alpha_max` or `pair_form=mu` keep them apart.
+The pair term, for w^R_ab < 0:
     v^R_ab   = v_ab - 1/2 Phi_ab [(grad v)_a + (grad v)_b] . x_ab      (MAGMA2 eq. 17)
     alpha_ab = (alpha_a + alpha_b)/2 (B_a + B_b)/2,
     B_a      = |div v|_a / (|div v|_a + |curl v|_a + 1e-4 c_a / h_a)   (Balsara eq. 4.1)
